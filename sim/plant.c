@@ -1,12 +1,12 @@
 /*
  * plant.c - the plant's life cycle and its step.
  *
- * One ODE world holds every robot. A step: motor torque-speed lines for the
- * step, tyre contacts (made directly on the flat floor), steering rows,
+ * One ODE world holds every robot, one body each. A step: motor torque-speed
+ * lines for the step, tyre contacts (made directly on the flat floor),
  * chassis contacts, one exact dWorldStep (ODE's LCP, not the iterative
  * QuickStep: the light wheel spin between the heavy chassis and the floor
- * converges badly iteratively), then wheel spins, currents, bumpers and the
- * blow-up check.
+ * converges badly iteratively), then wheel spins, the steering, currents,
+ * bumpers and the blow-up check.
  */
 #include <assert.h>
 #include <math.h>
@@ -149,7 +149,7 @@ static int settle(sim_plant *p, char *err, size_t errlen)
         plant_robot *r = &p->robots[i];
         const sim_robot *where = &p->world->robots[i];
         plant_rest_robot(r);
-        plant_pose_robot(r, where->x, where->y, where->yaw, 0, 0);
+        plant_pose_robot(r, where->x, where->y, where->yaw, 0);
         for (int k = 0; k < SIM_WHEELS; k++)
             r->wheel[k].angle = 0;
         for (int a = 0; a < SIM_AXES; a++)
@@ -273,7 +273,7 @@ int sim_plant_place(sim_plant *p, int robot, double x, double y, double yaw)
     if (!isfinite(x) || !isfinite(y) || !isfinite(yaw))
         return -1;
     plant_robot *r = &p->robots[robot];
-    plant_pose_robot(r, x, y, yaw, plant_knuckle_angle(r, 0), plant_knuckle_angle(r, 1));
+    plant_pose_robot(r, x, y, yaw, plant_knuckle_angle(r, 0));
     return 0;
 }
 
@@ -308,10 +308,13 @@ static int check_robot(const sim_plant *p, const plant_robot *r, char *msg, size
 {
     static const char *const wheel_names[SIM_WHEELS] = {"rear left wheel", "rear right wheel",
                                                         "front left wheel", "front right wheel"};
-    if (check_body(p, r, r->chassis, "chassis", msg, n) ||
-        check_body(p, r, r->knuckle[0], "left knuckle", msg, n) ||
-        check_body(p, r, r->knuckle[1], "right knuckle", msg, n))
+    if (check_body(p, r, r->chassis, "chassis", msg, n))
         return -1;
+    for (int s = 0; s < 2; s++)
+        if (!isfinite(r->steer[s]) || !isfinite(r->steer_rate[s])) {
+            snprintf(msg, n, "%s knuckle angle or rate not finite", s ? "right" : "left");
+            return -1;
+        }
     for (int k = 0; k < SIM_WHEELS; k++) {
         const plant_wheel *w = &r->wheel[k];
         double rim = fabs(w->spin) * w->radius;
@@ -347,7 +350,6 @@ int sim_plant_step(sim_plant *p, char *err, size_t errlen)
             plant_motor_begin(&r->motor[a], dt);
         for (int k = 0; k < SIM_WHEELS; k++)
             plant_wheel_contact(p, r, &r->wheel[k]);
-        plant_steer_begin(r);
         memset(r->bumper, 0, sizeof r->bumper);
         memset(r->bumper_force, 0, sizeof r->bumper_force);
     }
@@ -372,6 +374,7 @@ int sim_plant_step(sim_plant *p, char *err, size_t errlen)
         plant_robot *r = &p->robots[i];
         for (int k = 0; k < SIM_WHEELS; k++)
             plant_wheel_update(p, r, &r->wheel[k]);
+        plant_steer_step(r, dt);
         plant_motor_end(&r->motor[SIM_AXIS_LEFT], r->wheel[SIM_WHEEL_RL].spin, dt);
         plant_motor_end(&r->motor[SIM_AXIS_RIGHT], r->wheel[SIM_WHEEL_RR].spin, dt);
         plant_motor_end(&r->motor[SIM_AXIS_STEER], plant_knuckle_rate(r, 0), dt);

@@ -1,20 +1,17 @@
 /*
- * plant_build.c - one robot's ODE bodies and joints from its robot type and
- * the scenario's overrides.
+ * plant_build.c - one robot's ODE body, wheels and steering from its robot
+ * type and the scenario's overrides.
  *
- * Bodies: the chassis (outline prism plus both rear wheels' mass) and two
- * knuckles (each with its front wheel's mass), all with their frames aligned
- * with the robot frame at zero steering. Joints: a hinge on each vertical
- * kingpin axis, a tie rod with ball joints at both ends between the steering
- * arms (ODE's double-ball joint: a massless rod), and on the left knuckle the
- * steering motor and its friction (an angular motor with two rows).
+ * The body is the chassis with everything it carries (outline prism, rear
+ * wheels, knuckles and front wheels), its frame aligned with the robot frame.
+ * The wheels and the steering are coordinates of the plant's own (see
+ * plant_wheel.c and plant_linkage.c): no joints.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim/plant_linkage.h"
 #include "sim/plant_priv.h"
 
 /* Mass of a uniform prism of the outline, with its inertia about its centroid. */
@@ -64,14 +61,6 @@ static dBodyID new_body(sim_plant *p, const dMass *m)
     return b;
 }
 
-static void to_world(double x0, double y0, double yaw, const double rp[3], double out[3])
-{
-    double c = cos(yaw), s = sin(yaw);
-    out[0] = x0 + c * rp[0] - s * rp[1];
-    out[1] = y0 + s * rp[0] + c * rp[1];
-    out[2] = rp[2];
-}
-
 static void init_motor(plant_motor *m, const sim_motor_def *d)
 {
     *m = (plant_motor){.resistance = d->resistance, .inductance = d->inductance,
@@ -80,7 +69,13 @@ static void init_motor(plant_motor *m, const sim_motor_def *d)
                        .supply = d->supply_voltage, .ticks = d->encoder_ticks};
 }
 
-/* Chassis body: the outline prism at the given centre of mass, plus the rear wheels. */
+/*
+ * The chassis body: the outline prism at its centre of mass, the rear
+ * wheels, and each knuckle (a small sphere on its kingpin) with its front
+ * wheel at zero steering. The knuckles' inertia about their kingpins goes to
+ * the steering coordinate as well (the left one's with the steering motor's
+ * rotor seen through its gear).
+ */
 static void build_chassis(sim_plant *p, plant_robot *r, const sim_robot_type *t)
 {
     const sim_chassis_def *c = &r->par.ch;
@@ -93,13 +88,32 @@ static void build_chassis(sim_plant *p, plant_robot *r, const sim_robot_type *t)
         dMassSetCylinderTotal(&part, c->rear_wheel_mass, 2, rr[s], c->wheel_width);
         add_part(&total, &part, 0, s ? -c->rear_track / 2 : c->rear_track / 2, rr[s]);
     }
+    double rf = c->front_wheel_radius, pin[2][3], wc[2][3];
+    for (int s = 0; s < 2; s++) {
+        double side = s ? -1.0 : 1.0;
+        double pn[3] = {c->wheelbase, side * c->kingpin_track / 2, rf};
+        double cw[3] = {c->wheelbase, side * (c->kingpin_track / 2 + c->knuckle_offset), rf};
+        memcpy(pin[s], pn, sizeof pn);
+        memcpy(wc[s], cw, sizeof cw);
+        /* About the kingpin: each part's own inertia about the vertical through
+           its centre, plus the wheel's mass at knuckle_offset. */
+        dMassSetSphereTotal(&part, p->def.knuckle_mass, 0.02);
+        r->steer_inertia[s] = part.I[2 * 4 + 2];
+        add_part(&total, &part, pn[0], pn[1], pn[2]);
+        dMassSetCylinderTotal(&part, c->front_wheel_mass, 2, rf, c->wheel_width);
+        r->steer_inertia[s] +=
+            part.I[2 * 4 + 2] + part.mass * c->knuckle_offset * c->knuckle_offset;
+        add_part(&total, &part, cw[0], cw[1], cw[2]);
+    }
+    r->steer_inertia[0] +=
+        r->par.steer.rotor_inertia * r->par.steer.gear_ratio * r->par.steer.gear_ratio;
     centre(&total, r->com_chassis);
     r->chassis = new_body(p, &total);
     for (int k = 0; k < 3; k++)
         r->origin[k] = -r->com_chassis[k];
     for (int s = 0; s < 2; s++) {
         plant_wheel *w = &r->wheel[s ? SIM_WHEEL_RR : SIM_WHEEL_RL];
-        w->carrier = r->chassis;
+        w->knuckle = -1;
         w->radius = rr[s];
         double rc[3] = {0, s ? -c->rear_track / 2 : c->rear_track / 2, rr[s]};
         for (int k = 0; k < 3; k++)
@@ -112,103 +126,26 @@ static void build_chassis(sim_plant *p, plant_robot *r, const sim_robot_type *t)
         w->kinetic_friction = m->kinetic_friction;
         w->viscous_friction = m->viscous_friction;
     }
-}
-
-/* Knuckle bodies: the knuckle on its kingpin and the front wheel on its stub axle. */
-static void build_knuckles(sim_plant *p, plant_robot *r)
-{
-    const sim_chassis_def *c = &r->par.ch;
-    double rf = c->front_wheel_radius;
     for (int s = 0; s < 2; s++) {
-        double side = s ? -1.0 : 1.0;
-        double pin[3] = {c->wheelbase, side * c->kingpin_track / 2, rf};
-        double wc[3] = {c->wheelbase, side * (c->kingpin_track / 2 + c->knuckle_offset), rf};
-        dMass total, part;
-        dMassSetZero(&total);
-        dMassSetSphereTotal(&part, p->def.knuckle_mass, 0.02);
-        add_part(&total, &part, pin[0], pin[1], pin[2]);
-        dMassSetCylinderTotal(&part, c->front_wheel_mass, 2, rf, c->wheel_width);
-        add_part(&total, &part, wc[0], wc[1], wc[2]);
-        centre(&total, r->com_knuckle[s]);
-        if (s == 0) {
-            /* The steering motor's rotor, seen through its gear, turns with the left knuckle. */
-            total.I[2 * 4 + 2] +=
-                r->par.steer.rotor_inertia * r->par.steer.gear_ratio * r->par.steer.gear_ratio;
-        }
-        r->knuckle[s] = new_body(p, &total);
-        memcpy(r->pin[s], pin, sizeof pin);
         plant_wheel *w = &r->wheel[s ? SIM_WHEEL_FR : SIM_WHEEL_FL];
-        w->carrier = r->knuckle[s];
+        w->knuckle = s;
         w->radius = rf;
-        for (int k = 0; k < 3; k++)
-            w->centre[k] = wc[k] - r->com_knuckle[s][k];
+        for (int k = 0; k < 3; k++) {
+            w->centre[k] = wc[s][k] - r->com_chassis[k];
+            w->pin[k] = pin[s][k] - r->com_chassis[k];
+        }
         w->axis = -1;
         w->spin_inertia = 0.5 * c->front_wheel_mass * rf * rf;
     }
 }
 
-/* Kingpins, tie rod and the steering motor's angular-motor rows. */
-static void build_joints(sim_plant *p, plant_robot *r, const sim_robot *where)
-{
-    const sim_chassis_def *c = &r->par.ch;
-    double w[3];
-    for (int s = 0; s < 2; s++) {
-        r->kingpin[s] = dJointCreateHinge(p->ode, 0);
-        dJointAttach(r->kingpin[s], r->chassis, r->knuckle[s]);
-        to_world(where->x, where->y, where->yaw, r->pin[s], w);
-        dJointSetHingeAnchor(r->kingpin[s], w[0], w[1], w[2]);
-        dJointSetHingeAxis(r->kingpin[s], 0, 0, 1);
-    }
-    /* The mechanical stop is on the driven knuckle. */
-    /* ODE's hinge angle grows as body 1 (the chassis) turns left of body 2. */
-    dJointSetHingeParam(r->kingpin[0], dParamLoStop, -r->par.stop_left);
-    dJointSetHingeParam(r->kingpin[0], dParamHiStop, r->par.stop_right);
-
-    plant_linkage lk = plant_linkage_of(c);
-    double end[2][3];
-    for (int s = 0; s < 2; s++) {
-        double rp[3] = {lk.pin[s].x + lk.arm[s].x, lk.pin[s].y + lk.arm[s].y,
-                        c->front_wheel_radius};
-        to_world(where->x, where->y, where->yaw, rp, end[s]);
-    }
-    r->tie_rod = dJointCreateDBall(p->ode, 0);
-    dJointAttach(r->tie_rod, r->knuckle[0], r->knuckle[1]);
-    dJointSetDBallAnchor1(r->tie_rod, end[0][0], end[0][1], end[0][2]);
-    dJointSetDBallAnchor2(r->tie_rod, end[1][0], end[1][1], end[1][2]);
-
-    /* Row 0: the motor's torque-speed line; row 1: the steering friction. The
-       motor row is left out when the knuckle's inertia about its kingpin damps
-       the back-EMF explicitly with a wide margin (b dt / I below 0.2). */
-    dMass km;
-    dBodyGetMass(r->knuckle[0], &km);
-    double ex = r->com_knuckle[0][0] - r->pin[0][0], ey = r->com_knuckle[0][1] - r->pin[0][1];
-    double inertia = km.I[2 * 4 + 2] + km.mass * (ex * ex + ey * ey);
-    const sim_motor_def *sm = &r->par.steer;
-    double b = sm->torque_constant * sm->gear_ratio * sm->gear_efficiency * sm->emf_constant *
-                   sm->gear_ratio / sm->resistance + sm->viscous_friction;
-    r->steer_explicit = b * p->def.dt < 0.2 * inertia;
-    r->steer = dJointCreateAMotor(p->ode, 0);
-    dJointAttach(r->steer, r->knuckle[0], r->chassis);
-    dJointSetAMotorMode(r->steer, dAMotorUser);
-    dJointSetAMotorNumAxes(r->steer, 2);
-    dJointSetAMotorAxis(r->steer, 0, 2, 0, 0, 1);
-    dJointSetAMotorAxis(r->steer, 1, 2, 0, 0, 1);
-}
-
-/* Weight on each tyre at rest, from the bodies' centres of mass. */
+/* Weight on each tyre at rest, from the chassis' centre of mass. */
 static void static_loads(const sim_plant *p, plant_robot *r)
 {
-    dBodyID b[3] = {r->chassis, r->knuckle[0], r->knuckle[1]};
-    const double *c[3] = {r->com_chassis, r->com_knuckle[0], r->com_knuckle[1]};
-    double m = 0, mx = 0;
-    for (int i = 0; i < 3; i++) {
-        dMass bm;
-        dBodyGetMass(b[i], &bm);
-        m += bm.mass;
-        mx += bm.mass * c[i][0];
-    }
-    double wb = r->par.ch.wheelbase, weight = m * p->def.gravity;
-    double front = fmin(fmax(mx / m / wb, 0.05), 0.95);
+    dMass bm;
+    dBodyGetMass(r->chassis, &bm);
+    double wb = r->par.ch.wheelbase, weight = bm.mass * p->def.gravity;
+    double front = fmin(fmax(r->com_chassis[0] / wb, 0.05), 0.95);
     for (int k = 0; k < SIM_WHEELS; k++) {
         double share = k < SIM_WHEEL_FL ? 1.0 - front : front;
         r->wheel[k].static_load = 0.5 * weight * share;
@@ -247,17 +184,11 @@ int plant_build_robot(sim_plant *p, plant_robot *r, const sim_robot_type *t,
     r->steer_kinetic = r->par.steer.kinetic_friction;
     r->steer_viscous = r->par.steer.viscous_friction;
 
+    r->linkage = plant_linkage_of(&r->par.ch);
     build_chassis(p, r, t);
-    build_knuckles(p, r);
     /* Until the plant has settled: level, tyres undeflected. */
     dRSetIdentity(r->rest_tilt);
-    for (int s = 0; s < 2; s++) {
-        dRSetIdentity(r->rest_turn[s]);
-        for (int k = 0; k < 3; k++)
-            r->rest_knuckle[s][k] = r->com_knuckle[s][k] - r->com_chassis[k];
-    }
-    plant_pose_robot(r, where->x, where->y, where->yaw, 0, 0);
-    build_joints(p, r, where);
+    plant_pose_robot(r, where->x, where->y, where->yaw, 0);
     static_loads(p, r);
     return 0;
 }

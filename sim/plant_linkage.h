@@ -1,7 +1,7 @@
 /*
  * plant_linkage.h - the steering trapezoid in the plane (robot frame): two
  * kingpins, a steering arm on each knuckle and the tie rod between the arms'
- * ball joints. Used to check a robot type's linkage before building it.
+ * ball joints: the right knuckle's angle and rate from the left one's.
  */
 #ifndef MARIE_SIM_PLANT_LINKAGE_H
 #define MARIE_SIM_PLANT_LINKAGE_H
@@ -23,6 +23,13 @@ plant_linkage plant_linkage_of(const sim_chassis_def *c);
  * cannot close.
  */
 int plant_linkage_right(const plant_linkage *k, double left, double *right);
+
+/*
+ * The trapezoid's ratio d(right)/d(left) at a pair of angles on it. The tie
+ * rod keeps its length, so both ball joints move alike along it:
+ * w_left (arm_left x rod) = w_right (arm_right x rod), z components.
+ */
+double plant_linkage_ratio(const plant_linkage *k, double left, double right);
 
 /*
  * How far the left knuckle can turn (rad, magnitude) in the direction of

@@ -1,11 +1,13 @@
 /*
  * plant_priv.h - the plant's internals, shared by sim/plant*.c only.
  *
- * Every robot is three ODE bodies: the chassis (with the rear wheels' mass)
- * and the two steering knuckles (each with its front wheel's mass), joined
- * by the kingpin hinges and the tie rod. Each wheel's spin is the one
- * coordinate its axle leaves free; the plant integrates it itself, solved
- * together with the tyre contact inside ODE's LCP (see plant_wheel.c).
+ * Every robot is one ODE body, the chassis, carrying the wheels' and the
+ * knuckles' mass. The steering is one coordinate of the plant's own: the
+ * driven (left) knuckle's angle about its kingpin, the right knuckle
+ * following through the closed-form trapezoid (see plant_linkage.c). Each
+ * wheel's spin is the one coordinate its axle leaves free; the plant
+ * integrates it itself, solved together with the tyre contact inside ODE's
+ * LCP (see plant_wheel.c).
  */
 #ifndef MARIE_SIM_PLANT_PRIV_H
 #define MARIE_SIM_PLANT_PRIV_H
@@ -13,6 +15,7 @@
 #include <ode/ode.h>
 
 #include "sim/plant.h"
+#include "sim/plant_linkage.h"
 
 /* Longest failure message kept for repeated calls after a blow-up. */
 #define PLANT_MSG_MAX 256
@@ -49,10 +52,14 @@ typedef struct plant_motor {
     double step_dt, step_carry, step_decay;
 } plant_motor;
 
-/* One wheel: its place on its carrier body and its spin state. */
+/* One wheel: its place on the chassis and its spin state. */
 typedef struct plant_wheel {
-    dBodyID carrier;          /* chassis (rear) or knuckle (front) */
-    double centre[3];         /* m, wheel centre in the carrier's body frame */
+    int knuckle;              /* -1 (rear wheel), or the knuckle it turns with:
+                                 0 left, 1 right */
+    double centre[3];         /* m, wheel centre in the chassis body frame (at
+                                 zero steering for a front wheel) */
+    double pin[3];            /* m, a front wheel's kingpin point at the wheel
+                                 centre's height, chassis body frame */
     double radius;            /* m */
     double spin_inertia;      /* kg m^2 about the axle, with the motor rotor */
     int axis;                 /* motor axis driving it, or -1 */
@@ -74,6 +81,7 @@ typedef struct plant_wheel {
     double inertia_eff;       /* kg m^2, spin inertia with the implicit damping */
     double drive;             /* N m s, I w + dt (t0 - friction): spin momentum */
     double rolling_force;     /* N, a free wheel's explicit rolling force */
+    double contact[3];        /* m, world, the contact point of this step */
 } plant_wheel;
 
 /* A polygon cut into convex pieces (itself when convex, else triangles). */
@@ -89,21 +97,24 @@ typedef struct plant_shape {
 typedef struct plant_robot {
     char name[SIM_NAME_MAX];
     plant_params par;
-    dBodyID chassis, knuckle[2];    /* knuckle 0 left (driven), 1 right */
-    dJointID kingpin[2], tie_rod, steer; /* steer: motor and friction rows */
+    dBodyID chassis;
     double origin[3];         /* m, robot origin in the chassis body frame */
     double com_chassis[3];    /* m, chassis body centre in the robot frame */
-    double com_knuckle[2][3]; /* m, knuckle centres in the robot frame at 0 steer */
-    double pin[2][3];         /* m, kingpin points in the robot frame */
     /* At rest on loaded tyres, found by settling at creation. */
     double rest_z;            /* m, height of the origin (below 0: tyre deflection) */
     dMatrix3 rest_tilt;       /* chassis rotation without its yaw */
-    double rest_knuckle[2][3];/* m, knuckle centres in the chassis body frame */
-    dMatrix3 rest_turn[2];    /* knuckle rotations relative to the chassis */
     plant_motor motor[SIM_AXES];
     plant_wheel wheel[SIM_WHEELS];
+    /* The steering: knuckle 0 (left, driven by the motor), knuckle 1 (right,
+       carried by the tie rod). */
+    plant_linkage linkage;
+    double steer[2];          /* rad, knuckle angles about the kingpins, + left */
+    double steer_rate[2];     /* rad/s, relative to the chassis */
+    double steer_inertia[2];  /* kg m^2 about each kingpin (the left one with
+                                 the motor rotor's J G^2) */
+    bool steer_stuck;         /* held by the steering's static friction */
+    int steer_dir;            /* sign of the kinetic friction while turning */
     double steer_static, steer_kinetic, steer_viscous; /* N m, N m s/rad */
-    bool steer_explicit;      /* motor torque applied directly (else an LCP row) */
     plant_shape shape;        /* outline in the robot frame */
     plant_shape wshape;       /* the same in the world at this step */
     double bottom, top;       /* m, chassis extent above the floor */
@@ -154,10 +165,10 @@ int plant_params_resolve(const sim_robot_type *t, const sim_plant_override *ov,
 int plant_build_robot(sim_plant *p, plant_robot *r, const sim_robot_type *t,
                       const sim_plant_override *ov, const sim_robot *where,
                       char *err, size_t errlen);
-/* plant_pose.c: a robot at rest at a pose in its rest state, knuckles at
-   those angles; recording its present configuration as the rest state. */
-void plant_pose_robot(plant_robot *r, double x, double y, double yaw,
-                      double steer_left, double steer_right);
+/* plant_pose.c: a robot at rest at a pose in its rest state, the left
+   knuckle at that angle (the right one through the trapezoid); recording
+   its present configuration as the rest state. */
+void plant_pose_robot(plant_robot *r, double x, double y, double yaw, double steer_left);
 void plant_rest_robot(plant_robot *r);
 void plant_free_robot(plant_robot *r); /* plant_build.c */
 
@@ -170,8 +181,12 @@ double plant_motor_voltage(const plant_motor *m);
 void plant_wheel_contact(sim_plant *p, plant_robot *r, plant_wheel *w);
 void plant_wheel_update(sim_plant *p, plant_robot *r, plant_wheel *w);
 /* Lowest rim point (world), rolling direction and depth below the floor. */
-void plant_wheel_contact_point(const plant_wheel *w, double p[3], double fdir[3],
-                               double *depth);
+void plant_wheel_contact_point(const plant_robot *r, const plant_wheel *w, double p[3],
+                               double fdir[3], double *depth);
+/* Velocity (world, m/s) of the wheel's carrier at a world point: the
+   chassis', plus a front wheel's turning about its kingpin. */
+void plant_wheel_point_vel(const plant_robot *r, const plant_wheel *w, const double pos[3],
+                           double v[3]);
 
 /* plant_shape.c: outlines as convex pieces, moved to a pose. */
 int plant_shape_make(plant_shape *s, const sim_vec2 *v, int n, char *err, size_t errlen);
@@ -189,8 +204,11 @@ int plant_zone_of(double nx, double ny);
 /* plant_linkage.c (the closed-form trapezoid is in plant_linkage.h) */
 double plant_knuckle_angle(const plant_robot *r, int side); /* rad, + left */
 double plant_knuckle_rate(const plant_robot *r, int side);  /* rad/s */
-/* The steering motor's torque and friction rows for the coming step. */
-void plant_steer_begin(plant_robot *r);
+/* Sets the left knuckle's angle (within its stops), the right one's from
+   the trapezoid, both at rest. */
+void plant_steer_set(plant_robot *r, double left);
+/* The steering over one step, after the tyre forces are known. */
+void plant_steer_step(plant_robot *r, double dt);
 
 /* plant_state.c: the robot frame's origin (world, m) and yaw (rad). */
 void plant_robot_origin(const plant_robot *r, double pos[3], double *yaw);

@@ -60,12 +60,12 @@ int32_t sim_plant_encoder(const sim_plant *p, int robot, int axis)
     return r->encoder[axis];
 }
 
-static void wheel_state(const plant_wheel *w, sim_robot_state *s, int k)
+static void wheel_state(const plant_robot *r, const plant_wheel *w, sim_robot_state *s, int k)
 {
     double pos[3], fdir[3], depth;
-    plant_wheel_contact_point(w, pos, fdir, &depth);
-    dVector3 v;
-    dBodyGetPointVel(w->carrier, pos[0], pos[1], pos[2], v);
+    plant_wheel_contact_point(r, w, pos, fdir, &depth);
+    double v[3];
+    plant_wheel_point_vel(r, w, pos, v);
     double v_long = v[0] * fdir[0] + v[1] * fdir[1];
     double v_lat = -v[0] * fdir[1] + v[1] * fdir[0];
     double rim = w->spin * w->radius;
@@ -101,7 +101,7 @@ void sim_plant_state(const sim_plant *p, int robot, sim_robot_state *s)
     s->v = v[0] * rot[0] + v[1] * rot[4] + v[2] * rot[8];
     s->omega = dBodyGetAngularVel(r->chassis)[2];
     for (int k = 0; k < SIM_WHEELS; k++)
-        wheel_state(&r->wheel[k], s, k);
+        wheel_state(r, &r->wheel[k], s, k);
     s->steer_left = plant_knuckle_angle(r, 0);
     s->steer_right = plant_knuckle_angle(r, 1);
     for (int a = 0; a < SIM_AXES; a++) {

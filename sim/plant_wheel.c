@@ -2,8 +2,9 @@
  * plant_wheel.c - wheels and tyres.
  *
  * A wheel is not an ODE body: its axle (rigid in five directions) is part of
- * its carrier, and its spin w about the axle, the one free coordinate, is
- * integrated here, implicitly and together with the tyre. Over one step,
+ * the chassis (a front wheel's turned with its knuckle, see plant_linkage.c),
+ * and its spin w about the axle, the one free coordinate, is integrated
+ * here, implicitly and together with the tyre. Over one step,
  *
  *     I (w' - w) / dt = T0 - b w' - F - Fx r
  *
@@ -15,9 +16,9 @@
  *     motion1 = r (I w + dt (T0 - F)) / I',  slip1 = c + dt r^2 / I',
  *     I' = I + b dt:
  *
- * ODE's LCP then solves the wheel's spin with the chassis, the linkage and
- * the Coulomb limit mu N exactly as it would for a hinged wheel body, with
- * five constraint rows and one body fewer per wheel. Static friction holds
+ * ODE's LCP then solves the wheel's spin with the chassis and the Coulomb
+ * limit mu N exactly as it would for a hinged wheel body, with five
+ * constraint rows and one body fewer per wheel. Static friction holds
  * the wheel (w' = 0) while the torque it must resist stays below breakaway.
  *
  * A free wheel (no motor, no drive-train friction: the front wheels) is
@@ -40,13 +41,30 @@
 /* Lowest load used for the tyre's compliance, as a fraction of the static load. */
 #define MIN_LOAD_FRACTION 0.05
 
-void plant_wheel_contact_point(const plant_wheel *w, double p[3], double fdir[3],
-                               double *depth)
+/* The wheel's centre and axle in the chassis body frame, its knuckle turned. */
+static void wheel_frame(const plant_robot *r, const plant_wheel *w, double c[3], double a[3])
 {
-    dVector3 c;
-    dBodyGetRelPointPos(w->carrier, w->centre[0], w->centre[1], w->centre[2], c);
-    const dReal *rot = dBodyGetRotation(w->carrier);
-    double a[3] = {rot[1], rot[5], rot[9]}; /* the axle: the carrier's y axis */
+    if (w->knuckle < 0) {
+        memcpy(c, w->centre, sizeof(double) * 3);
+        a[0] = 0, a[1] = 1, a[2] = 0;
+        return;
+    }
+    double t = r->steer[w->knuckle], ct = cos(t), st = sin(t);
+    double dx = w->centre[0] - w->pin[0], dy = w->centre[1] - w->pin[1];
+    c[0] = w->pin[0] + ct * dx - st * dy;
+    c[1] = w->pin[1] + st * dx + ct * dy;
+    c[2] = w->centre[2];
+    a[0] = -st, a[1] = ct, a[2] = 0;
+}
+
+void plant_wheel_contact_point(const plant_robot *r, const plant_wheel *w, double p[3],
+                               double fdir[3], double *depth)
+{
+    double cb[3], ab[3];
+    wheel_frame(r, w, cb, ab);
+    dVector3 c, a;
+    dBodyGetRelPointPos(r->chassis, cb[0], cb[1], cb[2], c);
+    dBodyVectorToWorld(r->chassis, ab[0], ab[1], ab[2], a);
     /* Straight down, within the wheel's plane. */
     double down[3] = {a[2] * a[0], a[2] * a[1], a[2] * a[2] - 1.0};
     double n = sqrt(fmax(1.0 - a[2] * a[2], 0.0));
@@ -64,6 +82,25 @@ void plant_wheel_contact_point(const plant_wheel *w, double p[3], double fdir[3]
     fdir[1] = -a[0] / h;
     fdir[2] = 0;
     *depth = -p[2];
+}
+
+void plant_wheel_point_vel(const plant_robot *r, const plant_wheel *w, const double pos[3],
+                           double v[3])
+{
+    dVector3 vc;
+    dBodyGetPointVel(r->chassis, pos[0], pos[1], pos[2], vc);
+    memcpy(v, vc, sizeof(double) * 3);
+    if (w->knuckle < 0)
+        return;
+    /* The knuckle turns about the kingpin, the chassis' z axis through pin. */
+    dVector3 pin, k;
+    dBodyGetRelPointPos(r->chassis, w->pin[0], w->pin[1], w->pin[2], pin);
+    dBodyVectorToWorld(r->chassis, 0, 0, 1, k);
+    double d[3] = {pos[0] - pin[0], pos[1] - pin[1], pos[2] - pin[2]};
+    double rate = r->steer_rate[w->knuckle];
+    v[0] += rate * (k[1] * d[2] - k[2] * d[1]);
+    v[1] += rate * (k[2] * d[0] - k[0] * d[2]);
+    v[2] += rate * (k[0] * d[1] - k[1] * d[0]);
 }
 
 static bool free_wheel(const plant_wheel *w)
@@ -97,7 +134,8 @@ void plant_wheel_contact(sim_plant *p, plant_robot *r, plant_wheel *w)
     }
 
     double pos[3], depth;
-    plant_wheel_contact_point(w, pos, w->fdir, &depth);
+    plant_wheel_contact_point(r, w, pos, w->fdir, &depth);
+    memcpy(w->contact, pos, sizeof pos);
     w->joint = NULL;
     w->rolling_force = 0;
     if (!(depth > -CONTACT_MARGIN)) {
@@ -110,8 +148,8 @@ void plant_wheel_contact(sim_plant *p, plant_robot *r, plant_wheel *w)
     double mu = world->materials[w->material].friction * r->par.tyre_scale;
 
     /* Tyre compliance: slip ratio = force / (stiffness x load). */
-    dVector3 v;
-    dBodyGetPointVel(w->carrier, pos[0], pos[1], pos[2], v);
+    double v[3];
+    plant_wheel_point_vel(r, w, pos, v);
     double v_long = v[0] * w->fdir[0] + v[1] * w->fdir[1];
     double load = fmax(w->load, MIN_LOAD_FRACTION * w->static_load);
     double ref = fmax(fmax(fabs(v_long), fabs(w->spin * rad)), p->def.tyre_slip_speed);
@@ -138,7 +176,7 @@ void plant_wheel_contact(sim_plant *p, plant_robot *r, plant_wheel *w)
         double cap = mu * fmax(w->load, 0.0);
         double fx = (motion - v_long) / c.surface.slip1;
         w->rolling_force = fmin(fmax(fx, -cap), cap);
-        dBodyAddForceAtPos(w->carrier, w->rolling_force * w->fdir[0],
+        dBodyAddForceAtPos(r->chassis, w->rolling_force * w->fdir[0],
                            w->rolling_force * w->fdir[1], 0, pos[0], pos[1], pos[2]);
         c.surface.mode = dContactApprox1 | dContactFDir1 | dContactMu2 | dContactSlip2 |
                          dContactSoftERP | dContactSoftCFM;
@@ -146,7 +184,7 @@ void plant_wheel_contact(sim_plant *p, plant_robot *r, plant_wheel *w)
         c.surface.mu = 0;
     }
     w->joint = dJointCreateContact(p->ode, p->group, &c);
-    dJointAttach(w->joint, w->carrier, 0);
+    dJointAttach(w->joint, r->chassis, 0);
     dJointSetFeedback(w->joint, &w->fb);
 }
 

@@ -231,7 +231,9 @@ static void test_steering_linkage(void **state)
         double right = fourbar_right(&t->chassis, s.steer_left);
         print_message("left %.3f deg: right %.3f deg, four-bar %.3f deg\n", s.steer_left / DEG,
                       s.steer_right / DEG, right / DEG);
-        assert_true(fabs(s.steer_right - right) < 0.5 * DEG);
+        /* The plant's trapezoid (circle meets circle) against the angle
+           equation above: two derivations of one closed form. */
+        assert_true(fabs(s.steer_right - right) < 1e-9);
         /* Trapezoid: the inner wheel turns more than the outer one. */
         if (angles[k] > 0)
             assert_true(s.steer_left > s.steer_right);
@@ -239,6 +241,53 @@ static void test_steering_linkage(void **state)
             assert_true(s.steer_right < s.steer_left);
         sim_plant_destroy(p);
     }
+    sim_world_free(&w);
+}
+
+/*
+ * The steering motor at a constant output, the cart standing: the knuckle
+ * turns at the speed where the motor torque Kt G eff (V - Ke G w) / R meets
+ * the steering's kinetic and viscous friction (the free front wheels roll
+ * round their kingpins against next to nothing), and below the static
+ * friction it does not turn at all.
+ */
+static void test_steering_motor_speed(void **state)
+{
+    (void)state;
+    sim_world w;
+    world_flat(&w, 1, 0.8);
+    const sim_motor_def *m = &w.types[0].steer_motor;
+    double k = m->torque_constant * m->gear_ratio * m->gear_efficiency / m->resistance;
+    const double us[] = {0.1, -0.1};
+    for (size_t n = 0; n < sizeof us / sizeof us[0]; n++) {
+        sim_plant_def def = sim_plant_default_def();
+        sim_plant *p = plant_new(&w, &def);
+        assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_STEER, us[n]), 0);
+        run(p, 0.2);
+        sim_robot_state a = state_of(p, 0);
+        run(p, 0.1);
+        sim_robot_state b = state_of(p, 0);
+        double rate = (b.steer_left - a.steer_left) / 0.1;
+        double sign = us[n] > 0 ? 1 : -1;
+        double expect = sign * (k * fabs(us[n]) * m->supply_voltage - m->kinetic_friction) /
+                        (k * m->emf_constant * m->gear_ratio + m->viscous_friction);
+        print_message("steering at u = %+.1f: %.4f rad/s, motor model %.4f rad/s\n", us[n],
+                      rate, expect);
+        assert_true(fabs(rate - expect) < 0.01 * fabs(expect));
+        assert_true(fabs(b.motor_speed[SIM_AXIS_STEER] - m->gear_ratio * expect) <
+                    0.01 * m->gear_ratio * fabs(expect));
+        sim_plant_destroy(p);
+    }
+    /* Below breakaway: stall torque k u V under the static friction. */
+    double u_hold = 0.9 * m->static_friction / (k * m->supply_voltage);
+    sim_plant_def def = sim_plant_default_def();
+    sim_plant *p = plant_new(&w, &def);
+    assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_STEER, u_hold), 0);
+    run(p, 0.5);
+    sim_robot_state s = state_of(p, 0);
+    assert_true(fabs(s.steer_left) < 1e-12);
+    assert_int_equal(s.encoder[SIM_AXIS_STEER], 0);
+    sim_plant_destroy(p);
     sim_world_free(&w);
 }
 
@@ -260,8 +309,8 @@ static double dead_point(const sim_chassis_def *c, int sign)
 /*
  * Full steering output either way runs the left knuckle onto its stop: the
  * type's max_steer_angle, or 3 degrees short of the linkage's dead point when
- * that comes first. Both with the default rotor (motor torque applied
- * directly) and a light one (motor as a constraint row).
+ * that comes first. Both with the default rotor and with one so light that
+ * only the implicit back-EMF keeps the steering's step stable.
  */
 static void test_steering_stops(void **state)
 {
@@ -627,6 +676,7 @@ int main(void)
         cmocka_unit_test(test_steady_speed),
         cmocka_unit_test(test_breakaway),
         cmocka_unit_test(test_steering_linkage),
+        cmocka_unit_test(test_steering_motor_speed),
         cmocka_unit_test(test_turning_radius),
         cmocka_unit_test(test_slip),
         cmocka_unit_test(test_steering_stops),
