@@ -55,8 +55,9 @@ static int32_t plant_read_encoder(void *ctx, int axis)
 static void plant_write_output(void *ctx, int axis, double u)
 {
     const pmc_plant_link *l = ctx;
+    /* From the sample's instant: the plant averages the samples of a step. */
     if (axis < SIM_AXES)
-        sim_plant_set_output(l->plant, l->robot, axis, u);
+        sim_plant_set_output_at(l->plant, l->robot, axis, u, l->time);
 }
 
 pmc_sim_io pmc_sim_plant_io(pmc_plant_link *link)

@@ -152,8 +152,10 @@ static int settle(sim_plant *p, char *err, size_t errlen)
         plant_pose_robot(r, where->x, where->y, where->yaw, 0);
         for (int k = 0; k < SIM_WHEELS; k++)
             r->wheel[k].angle = 0;
-        for (int a = 0; a < SIM_AXES; a++)
+        for (int a = 0; a < SIM_AXES; a++) {
             r->motor[a].current = 0;
+            r->motor[a].u_sum = r->motor[a].u_since = 0;
+        }
         plant_update_encoders(r);
         memset(r->bumper, 0, sizeof r->bumper);
         memset(r->bumper_force, 0, sizeof r->bumper_force);
@@ -247,14 +249,27 @@ void sim_plant_destroy(sim_plant *p)
     free(p);
 }
 
-int sim_plant_set_output(sim_plant *p, int robot, int axis, double u)
+int sim_plant_set_output_at(sim_plant *p, int robot, int axis, double u, double t)
 {
     assert(p && robot >= 0 && robot < p->nrobots && axis >= 0 && axis < SIM_AXES);
-    if (!isfinite(u))
+    if (!isfinite(u) || !isfinite(t))
         return -1;
+    plant_motor *m = &p->robots[robot].motor[axis];
+    /* Within the coming step: before it is its start, after it its end. */
+    double t0 = sim_plant_time(p), t1 = t0 + p->def.dt;
+    double at = t < t0 ? t0 : t > t1 ? t1 : t;
+    if (at > m->u_since) {
+        m->u_sum += m->u * (at - m->u_since);
+        m->u_since = at;
+    }
     /* fmin(fmax(u, -1), 1) for a finite u, without two calls per servo sample. */
-    p->robots[robot].motor[axis].u = u < -1.0 ? -1.0 : u > 1.0 ? 1.0 : u;
+    m->u = u < -1.0 ? -1.0 : u > 1.0 ? 1.0 : u;
     return 0;
+}
+
+int sim_plant_set_output(sim_plant *p, int robot, int axis, double u)
+{
+    return sim_plant_set_output_at(p, robot, axis, u, sim_plant_time(p));
 }
 
 double sim_plant_time(const sim_plant *p)
@@ -347,7 +362,7 @@ int sim_plant_step(sim_plant *p, char *err, size_t errlen)
     for (int i = 0; i < p->nrobots; i++) {
         plant_robot *r = &p->robots[i];
         for (int a = 0; a < SIM_AXES; a++)
-            plant_motor_begin(&r->motor[a], dt);
+            plant_motor_begin(&r->motor[a], dt, sim_plant_time(p) + dt);
         for (int k = 0; k < SIM_WHEELS; k++)
             plant_wheel_contact(p, r, &r->wheel[k]);
         memset(r->bumper, 0, sizeof r->bumper);

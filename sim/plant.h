@@ -108,10 +108,20 @@ sim_plant *sim_plant_create(const sim_world *w, const sim_plant_def *def,
 void sim_plant_destroy(sim_plant *p);
 
 /*
- * Sets the amplifier input of one axis, -1..1 (clamped), held until changed.
- * Returns 0, or -1 (output unchanged) when u is NaN or infinite.
+ * Sets the amplifier input of one axis, -1..1 (clamped), held until changed,
+ * from the start of the coming step. Returns 0, or -1 (output unchanged)
+ * when u is NaN or infinite.
  */
 int sim_plant_set_output(sim_plant *p, int robot, int axis, double u);
+
+/*
+ * The same from plant time t (s) on, within the coming step (an earlier t is
+ * its start, a later one its end): each step drives the motor with the
+ * mean of the inputs set during it, each weighted by the time it was held,
+ * as a servo sampling faster than the physics step sees it. Returns 0, or
+ * -1 (output unchanged) when u or t is NaN or infinite.
+ */
+int sim_plant_set_output_at(sim_plant *p, int robot, int axis, double u, double t);
 
 /* Encoder count of one axis, ticks, quantised from the motor shaft angle. */
 int32_t sim_plant_encoder(const sim_plant *p, int robot, int axis);

@@ -6,7 +6,9 @@
  * is shorter than the step, so the current is integrated exactly over the
  * step (an exponential) with the output speed at the end of the step: the
  * back-EMF is implicit and stays stable for any step. The output torque is
- * Kt G eff i, its mean over the step.
+ * Kt G eff i, its mean over the step. The voltage over the step is the mean
+ * of the amplifier inputs the servo samples set during it, each weighted by
+ * the time it was held (the chip samples four times per 1 ms step).
  */
 #include <math.h>
 
@@ -14,7 +16,7 @@
 
 double plant_motor_voltage(const plant_motor *m)
 {
-    return m->u * m->supply;
+    return m->applied * m->supply;
 }
 
 /* Fraction of the step's mean current still carried by the initial current:
@@ -37,10 +39,16 @@ static void step_constants(plant_motor *m, double dt)
     m->step_decay = m->inductance > 0.0 ? exp(-dt * m->resistance / m->inductance) : 0.0;
 }
 
-void plant_motor_begin(plant_motor *m, double dt)
+void plant_motor_begin(plant_motor *m, double dt, double end)
 {
+    /* The amplifier's input as the servo samples set it during the step: its
+       mean over the step, the last value held from its instant to the end. */
+    double held = end - m->u_since;
+    m->applied = held > 0 ? (m->u_sum + m->u * held) / dt : m->u;
+    m->applied = m->applied < -1.0 ? -1.0 : m->applied > 1.0 ? 1.0 : m->applied;
+    m->u_sum = 0;
+    m->u_since = end;
     /* Mean current = (1 - c) (V - Ke G w) / R + c i0: linear in w. */
-    m->applied = m->u;
     step_constants(m, dt);
     double c = m->step_carry;
     double k = m->torque_constant * m->gear_ratio * m->efficiency;

@@ -42,7 +42,10 @@ typedef struct plant_motor {
     double supply;                     /* V at output 1 */
     int ticks;                         /* encoder counts per motor turn */
     double u;                          /* -1..1, amplifier input (as last set) */
-    double applied;                    /* -1..1, the input held over the last step */
+    double u_since;                    /* s, plant time from which u holds */
+    double u_sum;                      /* s, integral of the input over the
+                                          coming step up to u_since */
+    double applied;                    /* -1..1, the input's mean over the last step */
     double current;                    /* A, at the end of the last step */
     /* Output torque over the coming step, implicit in the output speed w:
        torque = t0 - b w (N m, N m s / rad), from plant_motor_begin(). */
@@ -172,8 +175,9 @@ void plant_pose_robot(plant_robot *r, double x, double y, double yaw, double ste
 void plant_rest_robot(plant_robot *r);
 void plant_free_robot(plant_robot *r); /* plant_build.c */
 
-/* plant_motor.c: t0 and b for the coming step; the current after it. */
-void plant_motor_begin(plant_motor *m, double dt);
+/* plant_motor.c: t0 and b for the coming step, which ends at plant time
+   end; the current after it. */
+void plant_motor_begin(plant_motor *m, double dt, double end);
 void plant_motor_end(plant_motor *m, double w_out, double dt);
 double plant_motor_voltage(const plant_motor *m);
 

@@ -607,6 +607,48 @@ static void test_blow_up_reported(void **state)
 }
 
 /* NaN and infinity are refused at every entry. */
+/*
+ * Inputs set during a step drive it with their mean, each weighted by the
+ * time it was held; a drive switched between full and no output every half
+ * step runs at the steady speed of output 0.5.
+ */
+static void test_output_time_weighted(void **state)
+{
+    (void)state;
+    sim_world w;
+    world_flat(&w, 1, 1.0);
+    const sim_robot_type *t = &w.types[0];
+    sim_plant_def def = sim_plant_default_def();
+    sim_plant *p = plant_new(&w, &def);
+    double t0 = sim_plant_time(p);
+    assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_LEFT, 0.8), 0);
+    assert_int_equal(sim_plant_set_output_at(p, 0, SIM_AXIS_LEFT, 0.2, t0 + 0.25e-3), 0);
+    /* A time before the step counts as its start. */
+    assert_int_equal(sim_plant_set_output_at(p, 0, SIM_AXIS_RIGHT, -0.4, t0 - 1.0), 0);
+    step(p);
+    sim_robot_state s = state_of(p, 0);
+    assert_true(fabs(s.motor_output[SIM_AXIS_LEFT] - (0.8 * 0.25 + 0.2 * 0.75)) < 1e-12);
+    assert_true(fabs(s.motor_output[SIM_AXIS_RIGHT] + 0.4) < 1e-12);
+    /* The last input holds over the next step. */
+    step(p);
+    assert_true(fabs(state_of(p, 0).motor_output[SIM_AXIS_LEFT] - 0.2) < 1e-12);
+    for (int i = 0; i < 6000; i++) {
+        double now = sim_plant_time(p);
+        for (int a = SIM_AXIS_LEFT; a <= SIM_AXIS_RIGHT; a++) {
+            assert_int_equal(sim_plant_set_output_at(p, 0, a, 1.0, now), 0);
+            assert_int_equal(sim_plant_set_output_at(p, 0, a, 0.0, now + 0.5e-3), 0);
+        }
+        step(p);
+    }
+    s = state_of(p, 0);
+    double vss = steady_wheel_speed(&t->drive_motor, 0.5) * t->chassis.rear_left_wheel_radius;
+    print_message("switched full/none: %.5f m/s, steady speed at 0.5 %.5f m/s\n", s.v, vss);
+    assert_true(fabs(s.v - vss) < 0.03 * vss);
+    assert_true(fabs(s.motor_output[SIM_AXIS_LEFT] - 0.5) < 1e-12);
+    sim_plant_destroy(p);
+    sim_world_free(&w);
+}
+
 static void test_refuses_non_finite(void **state)
 {
     (void)state;
@@ -618,6 +660,8 @@ static void test_refuses_non_finite(void **state)
     assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_LEFT, NAN), -1);
     assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_LEFT, INFINITY), -1);
     assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_STEER, 7.0), 0); /* clamped */
+    assert_int_equal(sim_plant_set_output_at(p, 0, SIM_AXIS_LEFT, 0.5, NAN), -1);
+    assert_int_equal(sim_plant_set_output_at(p, 0, SIM_AXIS_LEFT, NAN, 0), -1);
     /* The state shows the output held over the last step. */
     assert_true(state_of(p, 0).motor_output[SIM_AXIS_LEFT] == 0.0);
     step(p);
@@ -686,6 +730,7 @@ int main(void)
         cmocka_unit_test(test_override_radius),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_blow_up_reported),
+        cmocka_unit_test(test_output_time_weighted),
         cmocka_unit_test(test_refuses_non_finite),
         cmocka_unit_test(test_place),
     };
