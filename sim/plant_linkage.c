@@ -172,7 +172,8 @@ void plant_steer_step(plant_robot *r, double dt)
         left = fmin(fmax(left, -r->par.stop_right), r->par.stop_left);
         rate = 0;
     }
-    double right = right_of(r, left);
+    /* A knuckle held by its friction leaves the trapezoid where it was. */
+    double right = left == r->steer[0] ? r->steer[1] : right_of(r, left);
     r->steer_rate[1] = (right - r->steer[1]) / dt;
     r->steer_rate[0] = rate;
     r->steer[0] = left;
