@@ -1,5 +1,6 @@
 /* camera.c - view matrices of the plan, chase and fixed views, and projection. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "render/context.h"
@@ -70,6 +71,102 @@ static void look_at(double m[16], const double eye[3], const double at[3])
     memcpy(m, v, sizeof v);
 }
 
+/* The chase eye stops this far (m) in front of an obstacle it would be behind. */
+#define CHASE_CLEARANCE 0.15
+/* Most crossings of one obstacle's outline kept for the sight line. */
+#define CHASE_CROSSINGS 64
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Whether (x, y) lies inside a polygon (even-odd rule). */
+static bool inside(const sim_polygon *g, double x, double y)
+{
+    bool in = false;
+    for (int i = 0, j = g->n - 1; i < g->n; j = i++) {
+        sim_vec2 a = g->v[i], b = g->v[j];
+        if ((a.y > y) != (b.y > y) && x < a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y))
+            in = !in;
+    }
+    return in;
+}
+
+/*
+ * Where the sight line from p (u = 0) to the eye (u = 1) first runs into an
+ * obstacle, 1 if nowhere. An obstacle is its outline between two heights;
+ * the line is inside the outline from a crossing of its edges to the next
+ * (from u = 0 when p is under or over it, to u = 1 when the eye is), and
+ * inside the prism where its height is in range too.
+ */
+static double sight_blocked(const sim_world *w, const double p[3], const double eye[3])
+{
+    double dx = eye[0] - p[0], dy = eye[1] - p[1], dz = eye[2] - p[2];
+    double first = 1.0;
+    for (int i = 0; i < w->nobstacles; i++) {
+        const sim_obstacle *o = &w->obstacles[i];
+        double u[CHASE_CROSSINGS];
+        int n = 0;
+        if (inside(&o->shape, p[0], p[1]))
+            u[n++] = 0.0;
+        for (int k = 0; k < o->shape.n && n < CHASE_CROSSINGS - 1; k++) {
+            sim_vec2 a = o->shape.v[k], b = o->shape.v[(k + 1) % o->shape.n];
+            double ex = b.x - a.x, ey = b.y - a.y;
+            double den = dx * ey - dy * ex;
+            if (den == 0.0)
+                continue;
+            double ax = a.x - p[0], ay = a.y - p[1];
+            double t = (ax * ey - ay * ex) / den; /* along the sight line */
+            double s = (ax * dy - ay * dx) / den; /* along the edge, its start in */
+            if (t > 0.0 && t <= 1.0 && s >= 0.0 && s < 1.0)
+                u[n++] = t;
+        }
+        if (n == 0)
+            continue;
+        qsort(u, (size_t)n, sizeof *u, cmp_double);
+        if (n % 2)
+            u[n++] = 1.0;
+        /* Heights: z = p[2] + u dz within [z_bottom, z_top]. */
+        double lo = 0.0, hi = 1.0;
+        if (dz != 0.0) {
+            double u0 = (o->z_bottom - p[2]) / dz, u1 = (o->z_top - p[2]) / dz;
+            lo = fmax(lo, fmin(u0, u1));
+            hi = fmin(hi, fmax(u0, u1));
+        } else if (p[2] < o->z_bottom || p[2] > o->z_top) {
+            continue;
+        }
+        for (int k = 0; k + 1 < n; k += 2) {
+            double in = fmax(u[k], lo), out = fmin(u[k + 1], hi);
+            if (in <= out && in < first)
+                first = in;
+        }
+    }
+    return first;
+}
+
+/*
+ * The chase eye, pulled in along its sight line to the top of the robot it
+ * follows when an obstacle stands between them: a tight room shows the
+ * robot from closer, not the back of a wall.
+ */
+static void chase_eye(const render_context *rc, const render_robot_state *r, int robot,
+                      double eye[3])
+{
+    const sim_world *w = rc->w;
+    double top = w->types[w->robots[robot].type].shape_top;
+    double p[3] = {r->x, r->y, top};
+    double u = sight_blocked(w, p, eye);
+    if (u >= 1.0)
+        return;
+    double len = sqrt((eye[0] - p[0]) * (eye[0] - p[0]) + (eye[1] - p[1]) * (eye[1] - p[1]) +
+                      (eye[2] - p[2]) * (eye[2] - p[2]));
+    u = fmax(u - CHASE_CLEARANCE / len, 0.0);
+    for (int k = 0; k < 3; k++)
+        eye[k] = p[k] + u * (eye[k] - p[k]);
+}
+
 void render_camera_of(const render_context *rc, const render_view *v, const render_frame *f,
                       render_camera *cam)
 {
@@ -98,6 +195,7 @@ void render_camera_of(const render_context *rc, const render_view *v, const rend
         eye[0] = r->x - v->chase_back * c;
         eye[1] = r->y - v->chase_back * s;
         eye[2] = v->chase_height;
+        chase_eye(rc, r, v->robot, eye);
         at[0] = r->x + v->chase_ahead * c;
         at[1] = r->y + v->chase_ahead * s;
         at[2] = 0.0;

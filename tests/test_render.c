@@ -398,6 +398,35 @@ static void test_chase_projection(void **state)
     render_destroy(rc);
 }
 
+/*
+ * The chase eye never sits behind a wall: with cart1 backed up to the west
+ * wall (x 0..0.2 m, 1.5 m high) the default eye, 3 m behind at 2 m, would be
+ * outside the room; it comes in along its sight line to the cart's top and
+ * stops in front of the wall, still aimed at the same floor point.
+ */
+static void test_chase_clears_walls(void **state)
+{
+    (void)state;
+    render_context *rc = context(&world, first_backend(), 640, 480);
+    render_view v = render_default_view(&world, RENDER_VIEW_CHASE);
+    render_robot_state saved = states[0];
+    states[0].x = 1.2;
+    states[0].y = 2.0;
+    states[0].yaw = 0.0;
+    render_frame f = frame();
+    double px, py;
+    assert_true(render_project(rc, &v, &f, (double[3]){2.7, 2.0, 0.0}, &px, &py));
+    assert_float_equal(px, 320.0, 1e-9);
+    assert_float_equal(py, 240.0, 1e-9);
+    /* The wall's inner face right behind the cart is behind the eye. */
+    assert_false(render_project(rc, &v, &f, (double[3]){0.2, 2.0, 1.0}, &px, &py));
+    /* And the cart itself is in the picture. */
+    assert_true(render_project(rc, &v, &f, (double[3]){1.2, 2.0, 0.3}, &px, &py));
+    assert_true(px > 0 && px < 640 && py > 0 && py < 480);
+    states[0] = saved;
+    render_destroy(rc);
+}
+
 /* Bounding box of the pixels that differ between two images; false if none. */
 static bool changed_box(const render_image *a, const render_image *b, int box[4])
 {
@@ -1100,6 +1129,7 @@ int main(void)
         cmocka_unit_test(test_renders_byte_identical),
         cmocka_unit_test(test_plan_view_pixels),
         cmocka_unit_test(test_chase_projection),
+        cmocka_unit_test(test_chase_clears_walls),
         cmocka_unit_test(test_wheels_follow_state),
         cmocka_unit_test(test_sensor_marks),
         cmocka_unit_test(test_overlay_exception),
