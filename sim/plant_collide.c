@@ -191,6 +191,24 @@ static int zone_on(const plant_robot *r, double nx, double ny)
     return plant_zone_of(c * nx + s * ny, -s * nx + c * ny);
 }
 
+/*
+ * Whether a contact still apart (depth < 0) can close in the coming step:
+ * at its normal approach speed it would cover the gap within two steps (a
+ * margin for the step's acceleration). One that cannot carries no force
+ * this step, and its rows would only make ODE's LCP degenerate (two idle
+ * contacts side by side on a wall).
+ */
+static bool closing(const sim_plant *p, int a, int b, const flat_contact *fc, double z)
+{
+    dVector3 va, vb = {0, 0, 0, 0};
+    dBodyGetPointVel(p->robots[a].chassis, fc->x, fc->y, z, va);
+    if (b >= 0)
+        dBodyGetPointVel(p->robots[b].chassis, fc->x, fc->y, z, vb);
+    /* The normal points into robot a: it approaches when it moves against it. */
+    double approach = -((va[0] - vb[0]) * fc->nx + (va[1] - vb[1]) * fc->ny);
+    return 2.0 * approach * p->def.dt >= -fc->depth;
+}
+
 static int add_pair(sim_plant *p, int a, int b, const plant_shape *other, double z, double mu)
 {
     plant_robot *ra = &p->robots[a];
@@ -201,6 +219,8 @@ static int add_pair(sim_plant *p, int a, int b, const plant_shape *other, double
     if (grow(p, k))
         return -1;
     for (int i = 0; i < k; i++) {
+        if (fc[i].depth < 0 && !closing(p, a, b, &fc[i], z))
+            continue;
         plant_contact *c = &p->contacts[p->ncontacts++];
         memset(c, 0, sizeof *c);
         c->a = a;
