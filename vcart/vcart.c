@@ -15,9 +15,12 @@
 vcart_def vcart_default_def(void)
 {
     const double wheelbase = 0.65, kingpin_track = 0.44;
-    const pmc_filter drive = {.kp = 40, .ki = 2, .kd = 300, .il = 2000,
-                              .derivative_interval = 256e-6};
-    const pmc_filter steer = {.kp = 60, .ki = 1, .kd = 400, .il = 2000,
+    /* The PID of the default robot type (tuned on the plant, docs/pmc.md):
+       the derivative every 4 samples on the drives, every sample on the
+       steering, at 256 us a sample. */
+    const pmc_filter drive = {.kp = 160, .ki = 2, .kd = 200, .il = 1000,
+                              .derivative_interval = 4 * 256e-6};
+    const pmc_filter steer = {.kp = 200, .ki = 1, .kd = 600, .il = 1000,
                               .derivative_interval = 256e-6};
     return (vcart_def){
         .wheelbase = wheelbase,
