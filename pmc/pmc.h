@@ -103,6 +103,12 @@ int pmc_stop(pmc_board *b, int axis, pmc_stop_kind kind);
    breakpoint positions move with the origin, so the motion is unchanged. */
 int pmc_define_home(pmc_board *b, int axis);
 
+/* Index position (SIP): the next index pulse of the axis's encoder latches
+   the actual position into the index register (RDIP) and raises the index
+   status bit, once per SIP. */
+int pmc_set_index_position(pmc_board *b, int axis);
+int pmc_read_index_position(const pmc_board *b, int axis, int32_t *ticks);   /* RDIP */
+
 /* Breakpoint (SBPA / SBPR): the breakpoint status bit rises once when the
    actual position reaches or passes it. Relative: to the target position of
    the most recently loaded position-mode trajectory. */
@@ -160,6 +166,10 @@ typedef struct pmc_sim_def {
     double clock_hz; /* LM628 clock, Hz (default 8e6: 256 us sample period) */
     int dac_bits;    /* 8 or 12 (default 12) */
     int axes;        /* axes in use, 1..PMC_AXES (default 3) */
+    /* Encoder counts from one index pulse to the next on each axis (one
+       pulse per motor turn: the encoder's counts per turn), the pulse where
+       the count is a multiple of it; 0 (default): no index channel. */
+    int32_t index_period[PMC_AXES];
 } pmc_sim_def;
 
 /* The defaults above. */
@@ -215,6 +225,8 @@ typedef struct pmc_sim_registers {
     bool running;              /* the profile generator moves the set-point */
     bool stopping;             /* a smooth stop is in progress */
     bool breakpoint_armed;     /* set, not reached yet */
+    int32_t index_position;    /* counts, latched at the last index pulse after SIP */
+    bool index_armed;          /* SIP given, no index pulse seen since */
     bool trajectory_loaded;    /* the LTRJ buffer holds a trajectory */
     pmc_mode loaded_mode;      /* of the buffered trajectory */
     int32_t loaded_acceleration; /* counts/sample^2 x 2^16 */
@@ -261,6 +273,11 @@ pmc_sim_io pmc_sim_plant_io(pmc_plant_link *link);
 
 /* The board of a robot type: its clock and DAC, three axes. */
 pmc_sim_def pmc_sim_def_from_robot(const struct sim_pmc_def *d);
+
+struct sim_robot_type;
+/* The same, with each axis's index pulse once per motor turn (the motor's
+   encoder_ticks). */
+pmc_sim_def pmc_sim_def_from_type(const struct sim_robot_type *t);
 
 /*
  * What the driver's initialisation does with a robot type: loads each of the

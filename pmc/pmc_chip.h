@@ -74,6 +74,8 @@ typedef struct pmc_axis {
     /* Interrupts and limits. */
     int32_t breakpoint;       /* counts */
     bool breakpoint_armed;
+    int32_t index_position;   /* counts, the position latched at an index pulse */
+    bool index_armed;         /* SIP given, no index pulse seen since */
     int32_t error_limit;      /* counts, 0..32767 */
     bool stop_on_error;
     uint8_t status;

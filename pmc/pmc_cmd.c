@@ -199,6 +199,25 @@ int pmc_define_home(pmc_board *b, int axis)
     return PMC_OK;
 }
 
+int pmc_set_index_position(pmc_board *b, int axis)
+{
+    pmc_axis *a = axis_of(b, axis);
+    if (!a)
+        return PMC_E_AXIS;
+    a->index_armed = true;
+    return PMC_OK;
+}
+
+int pmc_read_index_position(const pmc_board *b, int axis, int32_t *ticks)
+{
+    assert(ticks);
+    const pmc_axis *a = caxis_of(b, axis);
+    if (!a)
+        return PMC_E_AXIS;
+    *ticks = a->index_position;
+    return PMC_OK;
+}
+
 int pmc_set_breakpoint(pmc_board *b, int axis, int32_t position, bool relative)
 {
     pmc_axis *a = axis_of(b, axis);

@@ -13,6 +13,16 @@ pmc_sim_def pmc_sim_def_from_robot(const struct sim_pmc_def *d)
     return (pmc_sim_def){.clock_hz = d->clock_hz, .dac_bits = d->dac_bits, .axes = SIM_AXES};
 }
 
+pmc_sim_def pmc_sim_def_from_type(const struct sim_robot_type *t)
+{
+    assert(t);
+    pmc_sim_def d = pmc_sim_def_from_robot(&t->pmc);
+    d.index_period[SIM_AXIS_LEFT] = t->drive_motor.encoder_ticks;
+    d.index_period[SIM_AXIS_RIGHT] = t->drive_motor.encoder_ticks;
+    d.index_period[SIM_AXIS_STEER] = t->steer_motor.encoder_ticks;
+    return d;
+}
+
 int pmc_sim_configure(pmc_board *b, const struct sim_pmc_def *d, bool stop_on_error)
 {
     assert(b && d);

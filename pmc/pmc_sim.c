@@ -36,6 +36,12 @@ int pmc_sim_check_def(const pmc_sim_def *def, char *err, size_t errlen)
                  PMC_AXES);
         return -1;
     }
+    for (int i = 0; i < PMC_AXES; i++)
+        if (def->index_period[i] < 0) {
+            snprintf(err, errlen, "PMC axis %d: index period of %d counts, it must be 0 "
+                     "(no index) or positive", i, (int)def->index_period[i]);
+            return -1;
+        }
     return 0;
 }
 
@@ -98,6 +104,36 @@ void pmc_sim_reset(pmc_board *b)
     }
 }
 
+/* floor(x / n) for n > 0. */
+static int64_t floor_div(int64_t x, int64_t n)
+{
+    int64_t q = x / n;
+    return q * n > x ? q - 1 : q;
+}
+
+/*
+ * The index channel: a pulse where the raw count is a multiple of the
+ * period, seen when the count arrives on one (from either side) between two
+ * samples. The first such count after SIP latches the actual position it
+ * stood for.
+ */
+static void watch_index(pmc_board *b, pmc_axis *a, int axis, int32_t c0, int32_t delta,
+                        int64_t p0)
+{
+    int64_t n = b->def.index_period[axis];
+    if (!a->index_armed || n <= 0 || delta == 0)
+        return;
+    /* Moving up: the first multiple in (c0, c0 + delta]; down: the first in
+       [c0 + delta, c0). */
+    int64_t from = c0, to = (int64_t)c0 + delta;
+    int64_t m = delta > 0 ? (floor_div(from, n) + 1) * n : -floor_div(-from, n) * n - n;
+    if (delta > 0 ? m > to : m < to)
+        return;
+    a->index_position = pmc_wrap_position(p0 + (m - from));
+    a->index_armed = false;
+    a->status |= PMC_ST_INDEX;
+}
+
 /* True if the motor position went from p0 to p1 through or onto bp. */
 static bool reached(int64_t p0, int64_t p1, int64_t bp)
 {
@@ -111,8 +147,9 @@ static void sample_axis(pmc_board *b, int i)
     /* Position decoder: the encoder difference, on the chip's circle. */
     int32_t enc = read_encoder(b, i);
     int32_t delta = (int32_t)((uint32_t)enc - (uint32_t)a->last_encoder);
-    a->last_encoder = enc;
     int64_t p0 = a->actual_position, p1 = p0 + delta;
+    watch_index(b, a, i, a->last_encoder, delta, p0);
+    a->last_encoder = enc;
     a->actual_position = pmc_wrap_position(p1);
     if (a->actual_position != p1)
         a->status |= PMC_ST_WRAPAROUND;
@@ -193,6 +230,8 @@ int pmc_sim_read_registers(const pmc_board *b, int axis, pmc_sim_registers *r)
     r->running = a->running;
     r->stopping = a->stopping;
     r->breakpoint_armed = a->breakpoint_armed;
+    r->index_position = a->index_position;
+    r->index_armed = a->index_armed;
     r->trajectory_loaded = a->pending.loaded;
     r->loaded_mode = a->pending.mode;
     r->loaded_acceleration = a->pending.acceleration;

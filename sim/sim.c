@@ -157,7 +157,7 @@ static int create_robot(sim_instance *s, int i, char *err, size_t errlen)
         if (s->sc->robots[k].robot == i)
             r->script = &s->sc->robots[k];
 
-    pmc_sim_def pd = pmc_sim_def_from_robot(&t->pmc);
+    pmc_sim_def pd = pmc_sim_def_from_type(t);
     r->link = (pmc_plant_link){.plant = s->plant, .robot = i};
     pmc_sim_io io = pmc_sim_plant_io(&r->link);
     if (pmc_sim_check_def(&pd, err, errlen))

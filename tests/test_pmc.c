@@ -962,6 +962,94 @@ static void test_define_home(void **state)
     rig_free(&r);
 }
 
+/* The largest multiple of n at or below x. */
+static int32_t floor_multiple(int32_t x, int32_t n)
+{
+    return (int32_t)(floor((double)x / n) * n);
+}
+
+/* Runs sample by sample until the axis's index bit rises; false after max_s. */
+static bool run_to_index(rig *r, int axis, double max_s)
+{
+    int64_t n = llround(max_s / pmc_sample_period(r->board));
+    for (int64_t k = 0; k < n; k++) {
+        rig_sample(r);
+        if (status(r, axis) & PMC_ST_INDEX)
+            return true;
+    }
+    return false;
+}
+
+/*
+ * The index pulse, once per motor turn (every encoder_ticks counts): after
+ * SIP the next one latches the position it stands at, a multiple of the
+ * turn here (no define-home), in either direction; without SIP nothing is
+ * latched, and the register keeps its value until the next SIP.
+ */
+static void test_index_pulse(void **state)
+{
+    (void)state;
+    pmc_sim_def bdef = pmc_sim_def_from_robot(&(sim_pmc_def){.clock_hz = 8e6, .dac_bits = 12});
+    bdef.index_period[0] = 2000; /* axis 1 has no index channel */
+    rig r;
+    rig_init_def(&r, false, &bdef);
+    const int32_t turn = cart_type(&r)->drive_motor.encoder_ticks;
+    assert_int_equal(turn, 2000); /* the period is one motor turn */
+    rig_configure(&r, true);
+    const double tpm = ticks_per_m(&r);
+    pmc_trajectory t = {.mode = PMC_MODE_VELOCITY, .acceleration = 0.5 * tpm, .velocity = 0.2 * tpm};
+    for (int ax = 0; ax < 2; ax++)
+        assert_int_equal(pmc_load_trajectory(r.board, ax, &t), PMC_OK);
+    assert_int_equal(pmc_start(r.board, 3u), PMC_OK);
+    rig_run(&r, 1.0);
+    /* Many turns went by, none latched. */
+    assert_true(regs(&r, 0).actual_position > 3 * turn);
+    assert_false(status(&r, 0) & PMC_ST_INDEX);
+    int32_t idx = -1;
+    assert_int_equal(pmc_read_index_position(r.board, 0, &idx), PMC_OK);
+    assert_int_equal(idx, 0);
+
+    /* Forward: the first multiple of the turn above the position at SIP. */
+    int32_t at = 0, now = 0;
+    assert_int_equal(pmc_read_position(r.board, 0, &at), PMC_OK);
+    assert_int_equal(pmc_set_index_position(r.board, 0), PMC_OK);
+    assert_true(regs(&r, 0).index_armed);
+    assert_true(run_to_index(&r, 0, 0.5));
+    assert_int_equal(pmc_read_position(r.board, 0, &now), PMC_OK);
+    assert_int_equal(pmc_read_index_position(r.board, 0, &idx), PMC_OK);
+    assert_int_equal(idx, floor_multiple(at, turn) + turn);
+    assert_true(idx <= now && now - idx < 20); /* seen in the sample that got there */
+    assert_false(regs(&r, 0).index_armed);
+    /* Latched once: further pulses change nothing, the bit stays until reset. */
+    rig_run(&r, 0.5);
+    assert_int_equal(pmc_read_index_position(r.board, 0, &idx), PMC_OK);
+    assert_int_equal(idx, floor_multiple(at, turn) + turn);
+    assert_true(status(&r, 0) & PMC_ST_INDEX);
+    assert_int_equal(pmc_reset_status(r.board, 0, PMC_ST_INDEX), PMC_OK);
+    assert_false(status(&r, 0) & PMC_ST_INDEX);
+
+    /* Backward: the first multiple below. */
+    t.velocity = -0.2 * tpm;
+    assert_int_equal(pmc_load_trajectory(r.board, 0, &t), PMC_OK);
+    assert_int_equal(pmc_start(r.board, 1u), PMC_OK);
+    rig_run(&r, 1.5);
+    pmc_sim_registers g = regs(&r, 0);
+    assert_true(g.actual_velocity < 0);
+    assert_int_equal(pmc_read_position(r.board, 0, &at), PMC_OK);
+    assert_int_equal(pmc_set_index_position(r.board, 0), PMC_OK);
+    assert_true(run_to_index(&r, 0, 0.5));
+    assert_int_equal(pmc_read_position(r.board, 0, &now), PMC_OK);
+    assert_int_equal(pmc_read_index_position(r.board, 0, &idx), PMC_OK);
+    assert_int_equal(idx, floor_multiple(at - 1, turn));
+    assert_true(now <= idx && idx - now < 20);
+    /* An axis without an index channel never latches. */
+    assert_int_equal(pmc_set_index_position(r.board, 1), PMC_OK);
+    rig_run(&r, 0.5);
+    assert_false(status(&r, 1) & PMC_ST_INDEX);
+    assert_int_equal(pmc_set_index_position(r.board, 7), PMC_E_AXIS);
+    rig_free(&r);
+}
+
 /* --- determinism ----------------------------------------------------------------- */
 
 static void script(rig *r, pmc_sim_registers out[3], sim_robot_state *s)
@@ -1010,6 +1098,7 @@ int main(void)
         cmocka_unit_test(test_reset),
         cmocka_unit_test(test_stops),
         cmocka_unit_test(test_define_home),
+        cmocka_unit_test(test_index_pulse),
         cmocka_unit_test(test_deterministic),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -92,7 +92,7 @@ static void rig_init(rig *r, const rig_opts *o)
         fail_msg("plant: %s", err);
     r->link = (pmc_plant_link){.plant = r->plant, .robot = 0};
     pmc_sim_io io = pmc_sim_plant_io(&r->link);
-    pmc_sim_def bdef = pmc_sim_def_from_robot(&r->world.types[0].pmc);
+    pmc_sim_def bdef = pmc_sim_def_from_type(&r->world.types[0]);
     r->board = pmc_sim_create(&bdef, &io);
     assert_non_null(r->board);
     vcart_def_from_robot_type(&r->def, &r->world.types[0]);
