@@ -10,7 +10,10 @@
 
 #include "sim/run_internal.h"
 
-enum { PLOT_W = 1000, PLOT_H = 760, MARGIN_L = 70, MARGIN_R = 30, MARGIN_T = 40, MARGIN_B = 60 };
+/* Pixels: the image, the plot's margins, and the legend's column at the right
+   (outside the plot, so that it never hides a path or an obstacle). */
+enum { PLOT_W = 1230, PLOT_H = 760, MARGIN_L = 70, MARGIN_R = 260, MARGIN_T = 40, MARGIN_B = 60,
+       LEGEND_W = 220 };
 
 /* One colour per robot, cycled. */
 static const double robot_rgb[][3] = {
@@ -122,7 +125,7 @@ static void draw_axes(cairo_t *cr, const plot_frame *f, const sim_world *w)
         cairo_move_to(cr, px - 9 - te.width, py + te.height / 2);
         cairo_show_text(cr, label);
     }
-    cairo_move_to(cr, PLOT_W / 2.0 - 20, PLOT_H - 15);
+    cairo_move_to(cr, MARGIN_L + (PLOT_W - MARGIN_L - MARGIN_R) / 2.0 - 20, PLOT_H - 15);
     cairo_show_text(cr, "x [m]");
     cairo_save(cr);
     cairo_move_to(cr, 18, PLOT_H / 2.0 + 15);
@@ -145,12 +148,12 @@ static void draw_axes(cairo_t *cr, const plot_frame *f, const sim_world *w)
 static void draw_legend(cairo_t *cr, int nrobots, const char *const *names)
 {
     static const char *kinds[3] = {"true", "dead reckoning", "commanded"};
-    double x = MARGIN_L + 12, y = MARGIN_T + 14;
+    double x = PLOT_W - MARGIN_R + 30, y = MARGIN_T + 14;
     cairo_set_font_size(cr, 12);
-    int rows = nrobots * 3;
-    cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
-    cairo_rectangle(cr, x - 6, y - 12, 250, rows * 16 + 8);
-    cairo_fill(cr);
+    /* Long names are cut at the column's edge. */
+    cairo_save(cr);
+    cairo_rectangle(cr, x - 6, 0, LEGEND_W, PLOT_H);
+    cairo_clip(cr);
     for (int r = 0; r < nrobots; r++) {
         const double *c = robot_rgb[r % 6];
         for (int k = 0; k < 3; k++, y += 16) {
@@ -167,6 +170,7 @@ static void draw_legend(cairo_t *cr, int nrobots, const char *const *names)
             cairo_show_text(cr, label);
         }
     }
+    cairo_restore(cr);
 }
 
 /* Line style of series kind 0 (true), 1 (dead reckoning), 2 (commanded). */
