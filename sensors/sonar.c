@@ -11,6 +11,7 @@
  * threshold, and the first echo detected gives the range c t / 2.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -33,19 +34,85 @@ static void silent(sensors_reading *out)
     out->threshold = NAN;
 }
 
+/* --- the pool -------------------------------------------------------------- */
+
+struct sonar_chunk {
+    sonar_chunk *next;
+    size_t cap, used; /* bytes of data */
+    max_align_t data[];
+};
+
+/* A new block of at least n bytes in front of the pool's list. */
+static bool pool_chunk(sonar_work *w, size_t n)
+{
+    size_t cap = w->mem ? 2 * w->mem->cap : 0;
+    cap = cap > n ? cap : n;
+    sonar_chunk *c = malloc(sizeof *c + cap);
+    if (!c) {
+        w->oom = true;
+        return false;
+    }
+    c->next = w->mem;
+    c->cap = cap;
+    c->used = 0;
+    w->mem = c;
+    return true;
+}
+
+void *sensors_sonar_alloc(sonar_work *w, size_t n)
+{
+    const size_t a = sizeof(max_align_t);
+    n = (n + a - 1) / a * a;
+    if ((!w->mem || w->mem->cap - w->mem->used < n) && !pool_chunk(w, n))
+        return NULL;
+    void *p = (char *)w->mem->data + w->mem->used;
+    w->mem->used += n;
+    return p;
+}
+
+static void *pool_zero(sonar_work *w, size_t n)
+{
+    void *p = sensors_sonar_alloc(w, n);
+    if (p)
+        memset(p, 0, n);
+    return p;
+}
+
+bool sensors_sonar_grow(sonar_work *w, void *v, int *cap, int need, size_t size, int first)
+{
+    if (need < *cap)
+        return true;
+    int c = *cap ? 2 * *cap : first;
+    while (c <= need)
+        c *= 2;
+    void *old, *nv = sensors_sonar_alloc(w, size * (size_t)c);
+    if (!nv)
+        return false;
+    /* v points at the array's pointer, of whatever type: copied as bytes. */
+    memcpy(&old, v, sizeof old);
+    if (*cap > 0)
+        memcpy(nv, old, size * (size_t)*cap);
+    memcpy(v, &nv, sizeof nv);
+    *cap = c;
+    return true;
+}
+
+static void pool_free(sonar_work *w)
+{
+    while (w->mem) {
+        sonar_chunk *next = w->mem->next;
+        free(w->mem);
+        w->mem = next;
+    }
+}
+
+/* --- arrivals ---------------------------------------------------------------- */
+
 void sensors_sonar_add(sonar_work *w, int irx, const sonar_contrib *c)
 {
     sonar_contribs *cs = &w->rx[irx];
-    if (cs->n == cs->cap) {
-        int cap = cs->cap ? 2 * cs->cap : 32;
-        sonar_contrib *v = realloc(cs->v, sizeof *v * (size_t)cap);
-        if (!v) {
-            w->oom = true;
-            return;
-        }
-        cs->v = v;
-        cs->cap = cap;
-    }
+    if (!sensors_sonar_grow(w, &cs->v, &cs->cap, cs->n, sizeof *cs->v, 32))
+        return;
     cs->v[cs->n] = *c;
     cs->v[cs->n].order = cs->n;
     cs->n++;
@@ -60,11 +127,11 @@ bool sensors_sonar_bins(sonar_work *w, int irx)
     b->width = SONAR_BIN_FRACTION * xr->resolution;
     b->inv_width = 1.0 / b->width;
     b->n = (int)ceil((xr->listen1 - xr->listen0) / b->width) + 1;
-    b->bin = calloc((size_t)b->n + 1, sizeof *b->bin);
-    if (!b->bin) {
-        w->oom = true;
+    int blocks = b->n / SONAR_BIN_BLOCK + 1; /* over the n + 1 bins */
+    b->bin = sensors_sonar_alloc(w, sizeof *b->bin * ((size_t)b->n + 1));
+    b->clean = pool_zero(w, sizeof *b->clean * (size_t)(blocks / 64 + 1));
+    if (!b->bin || !b->clean)
         return false;
-    }
     b->lo = b->n;
     b->hi = -1;
     return true;
@@ -74,25 +141,17 @@ bool sensors_sonar_bins(sonar_work *w, int irx)
 static int keep_path(sonar_work *w, sonar_bins *b, const sonar_contrib *c)
 {
     sonar_contribs *ps = &b->paths;
-    if (ps->n == ps->cap) {
-        int cap = ps->cap ? 2 * ps->cap : 64;
-        sonar_contrib *v = realloc(ps->v, sizeof *v * (size_t)cap);
-        if (!v) {
-            w->oom = true;
-            return -1;
-        }
-        ps->v = v;
-        ps->cap = cap;
-    }
+    if (!sensors_sonar_grow(w, &ps->v, &ps->cap, ps->n, sizeof *ps->v, 64))
+        return -1;
     ps->v[ps->n] = *c;
     return ps->n++;
 }
 
-/* Energy e at mean time tm into bin i. */
-static void bin_put(sonar_bins *b, int i, double e, double tm)
+/* Energy e at mean time tm into bin bn. */
+static void bin_put(sonar_bin *bn, double e, double tm)
 {
-    b->bin[i].energy += e;
-    b->bin[i].tsum += e * tm;
+    bn->energy += e;
+    bn->tsum += e * tm;
 }
 
 void sensors_sonar_add_diffuse(sonar_work *w, int irx, const sonar_contrib *c, double spread)
@@ -114,31 +173,38 @@ void sensors_sonar_add_diffuse(sonar_work *w, int irx, const sonar_contrib *c, d
     b->hi = i1 > b->hi ? i1 : b->hi;
     double e = c->a * c->a;
     /* The strongest return centred in a bin names the bin's path. */
-    int ic = (int)(0.5 * (x0 + x1));
-    if (e > b->bin[ic].best) {
+    sonar_bin *bc = sonar_bin_at(b, (int)(0.5 * (x0 + x1)));
+    if (e > bc->best) {
         int who = keep_path(w, b, c);
         if (who < 0)
             return;
-        b->bin[ic].best = e;
-        b->bin[ic].who = who + 1;
+        bc->best = e;
+        bc->who = who + 1;
     }
     if (i0 == i1) {
-        bin_put(b, i0, e, c->t);
+        bin_put(sonar_bin_at(b, i0), e, c->t);
         return;
     }
     /* Spread evenly: the two end bins in part, whole bins between as a rate. */
     double per_bin = e / (x1 - x0);
-    bin_put(b, i0, per_bin * (i0 + 1 - x0), xr->listen0 + b->width * 0.5 * (x0 + i0 + 1));
-    bin_put(b, i1, per_bin * (x1 - i1), xr->listen0 + b->width * 0.5 * (i1 + x1));
-    b->bin[i0 + 1].rate += per_bin;
-    b->bin[i1].rate -= per_bin;
+    bin_put(sonar_bin_at(b, i0), per_bin * (i0 + 1 - x0),
+            xr->listen0 + b->width * 0.5 * (x0 + i0 + 1));
+    bin_put(sonar_bin_at(b, i1), per_bin * (x1 - i1), xr->listen0 + b->width * 0.5 * (i1 + x1));
+    sonar_bin_at(b, i0 + 1)->rate += per_bin;
+    sonar_bin_at(b, i1)->rate -= per_bin;
 }
 
-/* One arrival of the merged list: time, amplitude and where its path is kept. */
+/* One arrival of the merged list: time, amplitude (and its square) and where
+   its path is kept. */
 typedef struct arrival {
-    double t, a;
+    double t, a, a2;
     const sonar_contrib *path;
 } arrival;
+
+static bool block_clean(const sonar_bins *b, int blk)
+{
+    return b->clean[blk >> 6] >> (blk & 63) & 1;
+}
 
 /* Specular arrivals (sorted) and diffuse bins, merged in order of time. */
 static arrival *merge(sonar_work *w, int irx, int *count)
@@ -148,39 +214,60 @@ static arrival *merge(sonar_work *w, int irx, int *count)
     if (cs->n > 1)
         qsort(cs->v, (size_t)cs->n, sizeof *cs->v, by_time);
     int nb = b->bin && b->hi >= b->lo ? b->hi - b->lo + 1 : 0;
-    arrival *v = malloc(sizeof *v * (size_t)(cs->n + nb + 1));
+    arrival *v = sensors_sonar_alloc(w, sizeof *v * (size_t)(cs->n + nb + 1));
     if (!v) {
-        w->oom = true;
         *count = 0;
         return NULL;
     }
+    /* A bin never touched holds nothing: its block was never cleared. */
+    static const sonar_bin empty[SONAR_BIN_BLOCK];
+    const int blo = nb > 0 ? b->lo / SONAR_BIN_BLOCK : 0;
+    const int bhi = nb > 0 ? b->hi / SONAR_BIN_BLOCK : -1;
     /* A bin without a return centred in it takes the path of the one before. */
     const sonar_contrib *path = NULL;
-    for (int k = b->lo; nb > 0 && k <= b->hi && !path; k++)
-        if (b->bin[k].who > 0)
-            path = &b->paths.v[b->bin[k].who - 1];
+    for (int blk = blo; blk <= bhi && !path; blk++) {
+        if (!block_clean(b, blk))
+            continue;
+        int k0 = blk * SONAR_BIN_BLOCK, k1 = k0 + SONAR_BIN_BLOCK - 1;
+        k0 = k0 > b->lo ? k0 : b->lo;
+        k1 = k1 < b->hi ? k1 : b->hi;
+        for (int k = k0; k <= k1 && !path; k++)
+            if (b->bin[k].who > 0)
+                path = &b->paths.v[b->bin[k].who - 1];
+    }
     int n = 0, i = 0;
     double rate = 0.0;
-    const double xr0 = w->x[irx].listen0;
-    for (int k = b->lo; nb > 0 && k <= b->hi; k++) {
-        const sonar_bin *bn = &b->bin[k];
-        rate += bn->rate;
-        if (bn->who > 0)
-            path = &b->paths.v[bn->who - 1];
-        /* Whole-bin shares of spread returns sit at the bin's middle. */
-        double whole = rate > 0.0 ? rate : 0.0;
-        double e = bn->energy + whole;
-        if (!(e > 0.0))
-            continue;
-        double t = (bn->tsum + whole * (xr0 + (k + 0.5) * b->width)) / e;
-        while (i < cs->n && cs->v[i].t <= t) {
-            v[n++] = (arrival){cs->v[i].t, cs->v[i].a, &cs->v[i]};
-            i++;
+    const double xr0 = w->x[irx].listen0, width = b->width;
+    for (int blk = blo; blk <= bhi; blk++) {
+        const int base = blk * SONAR_BIN_BLOCK;
+        const sonar_bin *bins = &b->bin[base];
+        if (!block_clean(b, blk)) {
+            /* Nothing spread over it either: the whole block is silent. */
+            if (!(rate > 0.0))
+                continue;
+            bins = empty;
         }
-        v[n++] = (arrival){t, sqrt(e), path};
+        int k0 = base > b->lo ? base : b->lo;
+        int k1 = base + SONAR_BIN_BLOCK - 1 < b->hi ? base + SONAR_BIN_BLOCK - 1 : b->hi;
+        for (int k = k0; k <= k1; k++) {
+            const sonar_bin *bn = &bins[k - base];
+            rate += bn->rate;
+            if (bn->who > 0)
+                path = &b->paths.v[bn->who - 1];
+            /* Whole-bin shares of spread returns sit at the bin's middle. */
+            double whole = rate > 0.0 ? rate : 0.0;
+            double e = bn->energy + whole;
+            if (!(e > 0.0))
+                continue;
+            double t = (bn->tsum + whole * (xr0 + (k + 0.5) * width)) / e;
+            for (; i < cs->n && cs->v[i].t <= t; i++)
+                v[n++] = (arrival){cs->v[i].t, cs->v[i].a, cs->v[i].a * cs->v[i].a, &cs->v[i]};
+            double a = sqrt(e);
+            v[n++] = (arrival){t, a, a * a, path};
+        }
     }
     for (; i < cs->n; i++)
-        v[n++] = (arrival){cs->v[i].t, cs->v[i].a, &cs->v[i]};
+        v[n++] = (arrival){cs->v[i].t, cs->v[i].a, cs->v[i].a * cs->v[i].a, &cs->v[i]};
     *count = n;
     return v;
 }
@@ -201,26 +288,25 @@ static void receive(sonar_work *w, int irx, uint64_t *rng, sensors_reading *out,
     const double floor_ratio = pow(10.0, -SONAR_FLOOR_DB / 20.0);
     int n;
     arrival *v = merge(w, irx, &n);
+    const double res = xr->resolution, thr2 = thr * thr;
     int i = 0;
     while (i < n) {
-        /* One echo: arrivals chained less than a burst apart. */
-        int j = i + 1;
-        while (j < n && v[j].t - v[j - 1].t < xr->resolution)
-            j++;
         double energy = 0.0, peak = 0.0, cross = NAN;
-        int lo = i, strongest = i;
-        for (int m = i; m < j; m++) {
-            energy += v[m].a * v[m].a;
-            while (v[m].t - v[lo].t >= xr->resolution) {
-                energy -= v[lo].a * v[lo].a;
+        int lo = i, strongest = i, j = i;
+        /* One echo: arrivals chained less than a burst apart. */
+        do {
+            energy += v[j].a2;
+            while (v[j].t - v[lo].t >= res) {
+                energy -= v[lo].a2;
                 lo++;
             }
             peak = energy > peak ? energy : peak;
-            if (isnan(cross) && energy >= thr * thr)
-                cross = v[m].t;
-            if (v[m].a > v[strongest].a)
-                strongest = m;
-        }
+            if (isnan(cross) && energy >= thr2)
+                cross = v[j].t;
+            if (v[j].a > v[strongest].a)
+                strongest = j;
+            j++;
+        } while (j < n && v[j].t - v[j - 1].t < res);
         double t = (isnan(cross) ? v[i].t : cross) + d->tof_noise * sensors_rng_gauss(rng);
         double range = xr->c * t / 2.0;
         if (!isnan(cross) && isnan(out->range))
@@ -240,38 +326,42 @@ static void receive(sonar_work *w, int irx, uint64_t *rng, sensors_reading *out,
         }
         i = j;
     }
-    free(v);
 }
 
-static void work_free(sonar_work *w)
+/* The receivers that listen, packed for the diffuse returns. */
+static void make_ears(sonar_work *w, const bool *hear)
 {
+    w->nears = 0;
     for (int i = 0; i < w->ntx; i++) {
-        if (w->seq)
-            free(w->seq[i]);
-        if (w->seqhash)
-            free(w->seqhash[i]);
-        if (w->rx)
-            free(w->rx[i].v);
-        if (w->bins) {
-            free(w->bins[i].bin);
-            free(w->bins[i].paths.v);
-        }
+        if (!hear[i])
+            continue;
+        const sonar_xdcr *x = &w->x[i];
+        sonar_ear *e = &w->ears[w->nears++];
+        memcpy(e->pos, x->tx->pos, sizeof e->pos);
+        memcpy(e->axis, x->axis, sizeof e->axis);
+        e->ka = x->ka;
+        e->listen0 = x->listen0;
+        e->listen1 = x->listen1;
+        e->budget = x->cull_budget;
+        e->floor2 = x->floor_amp * x->floor_amp;
+        e->inv_width = w->bins[i].inv_width;
+        e->nbins = w->bins[i].n;
+        e->irx = i;
+        e->robot = x->tx->robot;
+        e->bins = &w->bins[i];
     }
-    for (int i = 0; i < w->nbundles; i++) {
-        free(w->bundles[i].loc);
-        free(w->bundles[i].energy);
-        free(w->bundles[i].width);
+    /* A ball around them all, centred on the first: the hits every one of
+       them would hear too late are dropped at once (sonar_trace.c). */
+    memset(w->ears_c, 0, sizeof w->ears_c);
+    w->ears_r = 0.0;
+    w->ears_late = 0.0;
+    if (w->nears > 0)
+        memcpy(w->ears_c, w->ears[0].pos, sizeof w->ears_c);
+    for (int k = 0; k < w->nears; k++) {
+        double r = sonar_dist(w->ears_c, w->ears[k].pos);
+        w->ears_r = r > w->ears_r ? r : w->ears_r;
+        w->ears_late = w->ears[k].listen1 > w->ears_late ? w->ears[k].listen1 : w->ears_late;
     }
-    free(w->bundles);
-    free(w->bins);
-    free(w->x);
-    free(w->planes);
-    free(w->seq);
-    free(w->nseq);
-    free(w->capseq);
-    free(w->seqhash);
-    free(w->hashcap);
-    free(w->rx);
 }
 
 /* The ping shared by sensors_sonar_ping and sensors_sonar_fire. */
@@ -279,19 +369,27 @@ static void fire(const sensors_scene *s, const sensors_sonar_tx *tx, int ntx,
                  const bool *listen, uint64_t *const *rng, sensors_reading *const *out,
                  int max_echoes, sensors_sonar_trace *trace)
 {
-    sonar_work w = {.scene = s, .ntx = ntx, .trace = trace};
+    sonar_work w = {.scene = s, .ntx = ntx, .trace = trace, .nbox = -1};
     size_t n = (size_t)ntx;
-    bool *ok = calloc(n, sizeof *ok), *hear = calloc(n, sizeof *hear);
-    w.x = calloc(n, sizeof *w.x);
-    w.seq = calloc(n, sizeof *w.seq);
-    w.nseq = calloc(n, sizeof *w.nseq);
-    w.capseq = calloc(n, sizeof *w.capseq);
-    w.seqhash = calloc(n, sizeof *w.seqhash);
-    w.hashcap = calloc(n, sizeof *w.hashcap);
-    w.rx = calloc(n, sizeof *w.rx);
-    w.bins = calloc(n, sizeof *w.bins);
-    if (!ok || !hear || !w.x || !w.seq || !w.nseq || !w.capseq || !w.seqhash || !w.hashcap ||
-        !w.rx || !w.bins) {
+    /* One block for the whole call, as a ping of the defaults needs it: some
+       20 KB of time bins per receiver, 1 KB per transducer, the bundle's
+       scratch; it grows if that is short. */
+    size_t nlisten = 0;
+    for (int i = 0; i < ntx; i++)
+        nlisten += listen[i];
+    pool_chunk(&w, 32768 + n * 1024 + nlisten * 20480);
+    bool *ok = pool_zero(&w, n * sizeof *ok), *hear = pool_zero(&w, n * sizeof *hear);
+    w.x = pool_zero(&w, n * sizeof *w.x);
+    w.ears = pool_zero(&w, n * sizeof *w.ears);
+    w.seq = pool_zero(&w, n * sizeof *w.seq);
+    w.nseq = pool_zero(&w, n * sizeof *w.nseq);
+    w.capseq = pool_zero(&w, n * sizeof *w.capseq);
+    w.seqhash = pool_zero(&w, n * sizeof *w.seqhash);
+    w.hashcap = pool_zero(&w, n * sizeof *w.hashcap);
+    w.rx = pool_zero(&w, n * sizeof *w.rx);
+    w.bins = pool_zero(&w, n * sizeof *w.bins);
+    if (!ok || !hear || !w.x || !w.ears || !w.seq || !w.nseq || !w.capseq || !w.seqhash ||
+        !w.hashcap || !w.rx || !w.bins) {
         for (int i = 0; i < ntx; i++)
             if (listen[i])
                 silent(out[i]);
@@ -304,20 +402,29 @@ static void fire(const sensors_scene *s, const sensors_sonar_tx *tx, int ntx,
     w.floor_amp = INFINITY;
     w.lmax = 0.0;
     bool anyone = false;
+    const sonar_xdcr *like = NULL;
     for (int i = 0; i < ntx; i++) {
         sonar_xdcr *x = &w.x[i];
-        ok[i] = sensors_sonar_resolve(&tx[i], x);
+        ok[i] = sensors_sonar_resolve(&tx[i], like, x);
         if (!ok[i])
             continue;
-        double db = x->thr_db - SONAR_FLOOR_DB - 3.0 * tx[i].def->threshold_noise;
-        x->floor_amp = pow(10.0, db / 20.0);
-        x->cull_budget = x->floor_amp * x->floor_amp / 3.0;
+        if (like && like->thr_db == x->thr_db &&
+            like->tx->def->threshold_noise == tx[i].def->threshold_noise) {
+            x->floor_amp = like->floor_amp;
+            x->cull_budget = like->cull_budget;
+        } else {
+            double db = x->thr_db - SONAR_FLOOR_DB - 3.0 * tx[i].def->threshold_noise;
+            x->floor_amp = pow(10.0, db / 20.0);
+            x->cull_budget = x->floor_amp * x->floor_amp / 3.0;
+        }
+        like = x;
         w.floor_amp = fmin(w.floor_amp, x->floor_amp);
         w.lmax = fmax(w.lmax, x->listen1 * x->c);
         hear[i] = listen[i] && sensors_sonar_bins(&w, i);
         anyone |= hear[i];
     }
     w.listen = hear;
+    make_ears(&w, hear);
     for (int i = 0; i < ntx && anyone; i++)
         if (ok[i])
             sensors_sonar_trace_bundle(&w, i);
@@ -333,9 +440,7 @@ static void fire(const sensors_scene *s, const sensors_sonar_tx *tx, int ntx,
             silent(out[r]); /* no reading rather than a partial one */
     }
 done:
-    free(ok);
-    free(hear);
-    work_free(&w);
+    pool_free(&w);
 }
 
 void sensors_sonar_ping(const sensors_scene *s, const sensors_sonar_tx *tx, int ntx, int rx,

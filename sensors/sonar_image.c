@@ -12,7 +12,6 @@
  * exactly its image distance, and a corner its retro-reflection.
  */
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "sensors/sonar_model.h"
@@ -54,7 +53,7 @@ static bool clear(sonar_work *w, int itx, int irx, const double p[3])
 typedef struct heard {
     double (*img)[3];
     int *k;
-    int n, cap;
+    int n, cap, capk;
 } heard;
 
 /* True if an image at the same place was heard already (a 90-degree corner
@@ -64,20 +63,9 @@ static bool heard_before(sonar_work *w, heard *hd, const double img[3], int k)
     for (int i = 0; i < hd->n; i++)
         if (hd->k[i] == k && sonar_dist(hd->img[i], img) < 1e-6)
             return true;
-    if (hd->n == hd->cap) {
-        int cap = hd->cap ? 2 * hd->cap : 16;
-        double(*v)[3] = realloc(hd->img, sizeof *v * (size_t)cap);
-        if (v)
-            hd->img = v;
-        int *kk = realloc(hd->k, sizeof *kk * (size_t)cap);
-        if (kk)
-            hd->k = kk;
-        if (!v || !kk) {
-            w->oom = true;
-            return false;
-        }
-        hd->cap = cap;
-    }
+    if (!sensors_sonar_grow(w, &hd->img, &hd->cap, hd->n, sizeof *hd->img, 16) ||
+        !sensors_sonar_grow(w, &hd->k, &hd->capk, hd->n, sizeof *hd->k, 16))
+        return false;
     memcpy(hd->img[hd->n], img, sizeof hd->img[0]);
     hd->k[hd->n++] = k;
     return false;
@@ -104,28 +92,21 @@ static void make_images(const sonar_work *w, int itx, const sonar_seq *q, images
     im->root = sqrt(im->gain);
 }
 
-/* Solves and checks one candidate for receiver irx; adds it if it holds. */
-static void image_path(sonar_work *w, int itx, int irx, const sonar_seq *q,
-                       const images *im, heard *hd)
+/*
+ * Solves and checks one candidate for receiver e, which hears its last
+ * image from the unit direction ui, len away (time t, cos(theta) cr on its
+ * axis, amplitude at most reach); adds it if it holds.
+ */
+static void image_path(sonar_work *w, int itx, const sonar_ear *e, const sonar_seq *q,
+                       const images *im, heard *hd, double len, double t, double reach,
+                       double cr)
 {
+    int irx = e->irx;
     const sonar_xdcr *xt = &w->x[itx], *xr = &w->x[irx];
-    const double *tp = xt->tx->pos, *rp = xr->tx->pos;
+    const double *tp = xt->tx->pos, *rp = e->pos;
     const double(*img)[3] = im->img;
     double pt[SENSORS_MAX_PATH + 1][3];
-    double ui[3] = {img[q->k][0] - rp[0], img[q->k][1] - rp[1], img[q->k][2] - rp[2]};
-    double len = sqrt(sonar_dot(ui, ui));
-    double t = len * xt->inv_c;
-    if (len < 1e-9 || t < xr->listen0 || t > xr->listen1)
-        return;
-    double inv_len = 1.0 / len;
-    double reach = 2.0 * inv_len * im->root; /* the amplitude, were both on axis in no air */
-    double floor2 = xr->floor_amp * xr->floor_amp;
-    /* The sound arrives from the direction of the last image: hearable at all? */
-    for (int j = 0; j < 3; j++)
-        ui[j] *= inv_len;
-    double cr = sonar_dot(xr->axis, ui);
-    if (sonar_piston_under(xr->ka, cr, reach * reach, floor2))
-        return;
+    double floor2 = e->floor2;
     /* From the receiver back towards each image: the reflection points. */
     const double *from = rp;
     for (int i = q->k; i >= 1; i--) {
@@ -149,10 +130,15 @@ static void image_path(sonar_work *w, int itx, int irx, const sonar_seq *q,
     double uo[3];
     sonar_toward(tp, pt[1], uo);
     double ct = sonar_dot(xt->axis, uo);
-    if (sonar_piston_under(xt->ka, ct, reach * reach * sonar_piston_bound2(xr->ka, cr), floor2))
+    double rx2 = reach * reach * sonar_piston_bound2(xr->ka, cr);
+    if (sonar_piston_under(xt->ka, ct, rx2, floor2))
         return;
-    double a = reach * sensors_sonar_piston(xt->ka, ct) * sensors_sonar_piston(xr->ka, cr) *
-               sonar_air(xt, len);
+    /* The air too, before the two directivities: a bound still (kept a hair
+       above the floor, clear of rounding), and most paths end here. */
+    double air = sonar_air(xt, len);
+    if (sonar_piston_under(xt->ka, ct, rx2 * air * air, floor2 * (1.0 - 1e-9)))
+        return;
+    double a = reach * sensors_sonar_piston(xt->ka, ct) * sensors_sonar_piston(xr->ka, cr) * air;
     if (fabs(a) < xr->floor_amp)
         return;
     /* Each leg must reach its plane at its reflection point, meeting nothing before. */
@@ -199,9 +185,16 @@ static void direct(sonar_work *w, int itx, int irx)
     double t = len / xt->c;
     if (len < 1e-9 || t < xr->listen0 || t > xr->listen1)
         return;
-    double dt = sensors_sonar_piston(xt->ka, sonar_dot(xt->axis, u));
-    double dr = sensors_sonar_piston(xr->ka, -sonar_dot(xr->axis, u));
-    double a = fabs(2.0 / len * dt * dr * sonar_air(xt, len));
+    double ct = sonar_dot(xt->axis, u), cr = -sonar_dot(xr->axis, u);
+    double reach = 2.0 / len, air = sonar_air(xt, len);
+    /* Surely under the floor on the bounds of both beams: no directivity needed. */
+    double floor2 = xr->floor_amp * xr->floor_amp * (1.0 - 1e-9);
+    if (sonar_piston_under(xt->ka, ct, reach * reach * air * air * sonar_piston_bound2(xr->ka, cr),
+                           floor2))
+        return;
+    double dt = sensors_sonar_piston(xt->ka, ct);
+    double dr = sensors_sonar_piston(xr->ka, cr);
+    double a = fabs(2.0 / len * dt * dr * air);
     if (a < xr->floor_amp)
         return;
     /* Each side skips its own robot; a hit on the other end's robot is its housing. */
@@ -222,11 +215,10 @@ static void direct(sonar_work *w, int itx, int irx)
 
 void sensors_sonar_trace_specular(sonar_work *w, int itx)
 {
-    heard *hd = calloc((size_t)w->ntx, sizeof *hd);
-    if (!hd) {
-        w->oom = true;
+    heard *hd = sensors_sonar_alloc(w, sizeof *hd * (size_t)w->ntx);
+    if (!hd)
         return;
-    }
+    memset(hd, 0, sizeof *hd * (size_t)w->ntx);
     /* Each candidate's images once, then every receiver's own path from them. */
     for (int j = 0; j < w->nseq[itx]; j++) {
         const sonar_seq *q = &w->seq[itx][j];
@@ -234,15 +226,26 @@ void sensors_sonar_trace_specular(sonar_work *w, int itx)
         make_images(w, itx, q, &im);
         if (!(im.gain > 0.0))
             continue;
-        for (int irx = 0; irx < w->ntx; irx++)
-            if (w->listen[irx])
-                image_path(w, itx, irx, q, &im, &hd[irx]);
+        const double *last = im.img[q->k];
+        for (int k = 0; k < w->nears; k++) {
+            const sonar_ear *e = &w->ears[k];
+            double ui[3] = {last[0] - e->pos[0], last[1] - e->pos[1], last[2] - e->pos[2]};
+            double len = sqrt(sonar_dot(ui, ui));
+            double t = len * w->x[itx].inv_c;
+            if (len < 1e-9 || t < e->listen0 || t > e->listen1)
+                continue;
+            double inv_len = 1.0 / len;
+            double reach = 2.0 * inv_len * im.root; /* the amplitude, were both on axis in no air */
+            /* The sound arrives from the direction of the last image: hearable at all? */
+            for (int j = 0; j < 3; j++)
+                ui[j] *= inv_len;
+            double cr = sonar_dot(e->axis, ui);
+            if (sonar_piston_under(e->ka, cr, reach * reach, e->floor2))
+                continue;
+            image_path(w, itx, e, q, &im, &hd[e->irx], len, t, reach, cr);
+        }
     }
-    for (int irx = 0; irx < w->ntx; irx++) {
+    for (int irx = 0; irx < w->ntx; irx++)
         if (w->listen[irx] && irx != itx)
             direct(w, itx, irx);
-        free(hd[irx].img);
-        free(hd[irx].k);
-    }
-    free(hd);
 }

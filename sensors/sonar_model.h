@@ -11,6 +11,7 @@
 #include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "sensors/scene_priv.h"
 #include "sensors/sensors.h"
@@ -29,6 +30,9 @@
 #define SONAR_SPREAD_MAX 8.0
 /* Offset of a ray leaving a surface, m: clears Embree's float self-hits. */
 #define SONAR_EPS 1e-4
+/* Margin, m, kept from every box around the geometry by a ray resolved
+   without Embree (far beyond the float error of its mesh and of the ray). */
+#define SONAR_FREE_MARGIN 1e-3
 
 /* One transducer of the ping, resolved from its def and pose. */
 typedef struct sonar_xdcr {
@@ -98,29 +102,64 @@ typedef struct sonar_bin {
     int who;       /* 1 + its index in sonar_bins.paths, 0 for none */
 } sonar_bin;
 
+/* Bins are cleared a block at a time, when first touched: most of a
+   receiver's window never is, and clearing it all was a tenth of a ping. */
+#define SONAR_BIN_BLOCK 16
+
 /* The diffuse energy reaching one receiver, gathered on a time grid. */
 typedef struct sonar_bins {
     int n;             /* bins from the end of blanking to the end of listening */
     double width;      /* s */
     double inv_width;  /* 1 / s */
-    sonar_bin *bin;    /* n + 1 */
+    sonar_bin *bin;    /* n + 1; read only through sonar_bin_at() or a clean block */
+    uint64_t *clean;   /* one bit per block of SONAR_BIN_BLOCK bins: cleared already */
     int lo, hi;        /* the bins touched so far lie in lo..hi */
     sonar_contribs paths;
 } sonar_bins;
 
+/* A listening receiver as the diffuse returns see it: what the loop over
+   the hits of a bundle reads, packed together. */
+typedef struct sonar_ear {
+    double pos[3], axis[3];
+    double ka;
+    double listen0, listen1; /* s */
+    double budget;           /* amplitude^2 one bin may drop (sonar_xdcr.cull_budget) */
+    double floor2;           /* amplitude^2 of its floor (sonar_xdcr.floor_amp) */
+    double inv_width;        /* 1 / s, of its bins */
+    int nbins;
+    int irx;                 /* index into the ping's transducers */
+    int robot;
+    sonar_bins *bins;
+} sonar_ear;
+
+/* A block of the scratch memory of one call (sonar.c). */
+typedef struct sonar_chunk sonar_chunk;
+
+/* The rays of a bundle on their way (sonar_trace.c), kept for the next transmitter. */
+typedef struct sonar_legs sonar_legs;
+
 #define SONAR_BUCKETS 256
 
-/* Everything one call to the model allocates. */
+/* Everything one call to the model allocates, from one pool freed at once. */
 typedef struct sonar_work {
     const sensors_scene *scene;
     int ntx;
     sonar_xdcr *x;              /* ntx */
     const bool *listen;         /* ntx: which receivers to compute */
+    sonar_ear *ears;            /* the listening receivers, in index order */
+    int nears;
+    double ears_c[3], ears_r;   /* a ball holding them all: centre, radius (m) */
+    double ears_late;           /* s, the latest any of them listens to */
     double floor_amp;           /* the lowest floor of all the ping's transducers:
                                    bundle rays fainter than it are not followed */
     double lmax;                /* m, longest path any transducer listens to */
     sonar_bundle *bundles;      /* one per distinct (rays, ka) */
-    int nbundles;
+    int nbundles, capbundles;
+    sonar_legs *legs;           /* scratch of the bundle being traced */
+    double (*box)[6];           /* boxes around each obstacle and robot: x, y, z
+                                   lowest then highest, m; made on first use */
+    int *box_robot;             /* the robot each box holds, -1 for an obstacle */
+    int nbox;                   /* -1 until made */
     sonar_plane *planes;
     int nplanes, capplanes;
     int bucket[SONAR_BUCKETS];  /* first plane of each surface bucket */
@@ -131,10 +170,36 @@ typedef struct sonar_work {
     sonar_contribs *rx;         /* per receiver: specular and direct arrivals */
     sonar_bins *bins;           /* per receiver: diffuse arrivals */
     sensors_sonar_trace *trace; /* optional record of the rays cast */
+    sonar_chunk *mem;           /* the pool: every allocation of the call */
     bool oom;                   /* an allocation failed: results are partial */
 } sonar_work;
 
+/* --- scratch memory (sonar.c) ---------------------------------------------- */
+
+/* n bytes from the call's pool, aligned for any type; NULL (and w->oom) if
+   out of memory. Nothing is freed before the call ends. */
+void *sensors_sonar_alloc(sonar_work *w, size_t n);
+
+/* Makes room for element `need` of the array *v (capacity *cap, elements of
+   `size` bytes): doubles it, from `first`, keeping the contents. False (and
+   w->oom) if out of memory. */
+bool sensors_sonar_grow(sonar_work *w, void *v, int *cap, int need, size_t size, int first);
+
 /* --- small helpers ---------------------------------------------------------- */
+
+/* Bin i of b, its block cleared on first use. */
+static inline sonar_bin *sonar_bin_at(sonar_bins *b, int i)
+{
+    int k = i / SONAR_BIN_BLOCK;
+    uint64_t bit = (uint64_t)1 << (k & 63);
+    if (!(b->clean[k >> 6] & bit)) {
+        int first = k * SONAR_BIN_BLOCK;
+        int n = b->n + 1 - first < SONAR_BIN_BLOCK ? b->n + 1 - first : SONAR_BIN_BLOCK;
+        memset(&b->bin[first], 0, sizeof *b->bin * (size_t)n);
+        b->clean[k >> 6] |= bit;
+    }
+    return &b->bin[i];
+}
 
 /*
  * True if a diffuse return of at most amplitude^2 e2 at time t may be
@@ -143,16 +208,17 @@ typedef struct sonar_work {
  * burst-long window loses more than the floor) or below a hundredth of what
  * the bin holds already (half a percent of its amplitude). Counts it.
  */
-static inline bool sonar_cull(sonar_bins *b, const sonar_xdcr *xr, double t, double e2)
+static inline bool sonar_cull(const sonar_ear *e, double t, double e2)
 {
-    if (e2 >= 3.0 * xr->cull_budget)
+    if (e2 >= 3.0 * e->budget)
         return false;
-    int i = (int)((t - xr->listen0) * b->inv_width);
-    i = i < 0 ? 0 : i >= b->n ? b->n - 1 : i;
-    double sum = b->bin[i].culled + e2;
-    if (sum > xr->cull_budget && sum > 0.01 * b->bin[i].energy)
+    int i = (int)((t - e->listen0) * e->inv_width);
+    i = i < 0 ? 0 : i >= e->nbins ? e->nbins - 1 : i;
+    sonar_bin *bn = sonar_bin_at(e->bins, i);
+    double sum = bn->culled + e2;
+    if (sum > e->budget && sum > 0.01 * bn->energy)
         return false;
-    b->bin[i].culled = sum;
+    bn->culled = sum;
     return true;
 }
 
@@ -200,12 +266,18 @@ static inline void sonar_surface(const sensors_scene *s, int material, double *r
  * 1 in the main lobe, then the envelope of the side lobes, |2 J1(x) / x| <=
  * 1.65 x^-1.5 for x = ka sin(theta) >= 2.5 (the asymptote is 1.596 x^-1.5).
  */
-static inline double sonar_piston_bound2(double ka, double cth)
+static inline double sonar_piston_bound2_ka2(double ka2, double cth)
 {
     if (!(cth > 0.0))
         return 0.0;
-    double x2 = ka * ka * (1.0 - cth * cth);
+    double x2 = ka2 * (1.0 - cth * cth);
     return x2 < 6.25 ? 1.0 : 2.7225 / (x2 * sqrt(x2));
+}
+
+/* The same from ka (sonar_piston_bound2_ka2 takes ka^2, for loops that make it once). */
+static inline double sonar_piston_bound2(double ka, double cth)
+{
+    return sonar_piston_bound2_ka2(ka * ka, cth);
 }
 
 /* True if e2 times the piston's D^2 at cos(theta) = cth is surely under lim
@@ -224,14 +296,16 @@ static inline bool sonar_piston_under(double ka, double cth, double e2, double l
 
 /* --- sonar_physics.c ------------------------------------------------------ */
 
-/* Fills x from tx (pose and def); false if the def or the pose is unusable. */
-bool sensors_sonar_resolve(const sensors_sonar_tx *tx, sonar_xdcr *x);
+/* Fills x from tx (pose and def); false if the def or the pose is unusable.
+   like (may be NULL) is a transducer resolved already: its air is reused if
+   tx's def has the same values. */
+bool sensors_sonar_resolve(const sensors_sonar_tx *tx, const sonar_xdcr *like, sonar_xdcr *x);
 
 /* One-way pressure directivity of a piston with this ka at cos(theta) = cth. */
 double sensors_sonar_piston(double ka, double cth);
 
-/* Fills b with the n rays of a bundle for this ka; false if out of memory. */
-bool sensors_sonar_bundle(double ka, int n, sonar_bundle *b);
+/* Fills b (its arrays made for n rays) with the n rays of a bundle for this ka. */
+void sensors_sonar_bundle(double ka, int n, sonar_bundle *b);
 
 /* --- sonar_trace.c -------------------------------------------------------- */
 

@@ -5,7 +5,6 @@
  */
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 
 #include "sensors/sonar_model.h"
 
@@ -116,7 +115,19 @@ static bool finite3(const double v[3])
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
-bool sensors_sonar_resolve(const sensors_sonar_tx *tx, sonar_xdcr *x)
+/* True if a and b make the same air and the same transducer (all that
+   sensors_sonar_resolve works out besides the frame). */
+static bool same_physics(const sim_sonar_def *a, const sim_sonar_def *b)
+{
+    return a == b ||
+           (a->frequency == b->frequency && a->radius == b->radius &&
+            a->min_range == b->min_range && a->max_range == b->max_range &&
+            a->threshold == b->threshold && a->temperature == b->temperature &&
+            a->humidity == b->humidity && a->absorption == b->absorption &&
+            a->speed_of_sound == b->speed_of_sound);
+}
+
+bool sensors_sonar_resolve(const sensors_sonar_tx *tx, const sonar_xdcr *like, sonar_xdcr *x)
 {
     char why[160];
     if (!tx->def || sensors_sonar_check(tx->def, why, sizeof why) || !finite3(tx->pos) ||
@@ -135,6 +146,19 @@ bool sensors_sonar_resolve(const sensors_sonar_tx *tx, sonar_xdcr *x)
     x->up[0] = -cy * sp;
     x->up[1] = -sy * sp;
     x->up[2] = cp;
+    /* A ring's transducers share one def's values: the air is worked out once. */
+    if (like && same_physics(like->tx->def, d)) {
+        x->c = like->c;
+        x->inv_c = like->inv_c;
+        x->alpha = like->alpha;
+        x->alpha_np = like->alpha_np;
+        x->ka = like->ka;
+        x->listen0 = like->listen0;
+        x->listen1 = like->listen1;
+        x->resolution = like->resolution;
+        x->thr_db = like->thr_db;
+        return true;
+    }
     x->c = sensors_sonar_speed(d);
     x->inv_c = 1.0 / x->c;
     x->alpha = sensors_sonar_absorption(d);
@@ -182,15 +206,10 @@ static void zone(sonar_bundle *b, int first, int n, double c0, double c1, double
     }
 }
 
-bool sensors_sonar_bundle(double ka, int n, sonar_bundle *b)
+void sensors_sonar_bundle(double ka, int n, sonar_bundle *b)
 {
     b->n = n;
     b->ka = ka;
-    b->loc = malloc(sizeof *b->loc * (size_t)n);
-    b->energy = malloc(sizeof *b->energy * (size_t)n);
-    b->width = malloc(sizeof *b->width * (size_t)n);
-    if (!b->loc || !b->energy || !b->width)
-        return false;
     double t1 = lobe_angle(ka, SONAR_J1_ZERO1);
     double t2 = lobe_angle(ka, SONAR_BUNDLE_X);
     /* Half the rays in the main lobe, where nearly all the energy is. */
@@ -198,5 +217,4 @@ bool sensors_sonar_bundle(double ka, int n, sonar_bundle *b)
     zone(b, 0, nin, 1.0, cos(t1), 0.0);
     if (n > nin)
         zone(b, nin, n - nin, cos(t1), cos(t2), 0.5);
-    return true;
 }

@@ -871,6 +871,175 @@ static void ring_fire_matches_ping(void **state)
     sim_world_free(&w);
 }
 
+/* A world of two carts (the default type's outline) at x0 and x1 on the x axis. */
+static void two_carts(sim_world *w, double x0, double x1)
+{
+    w->ntypes = 1;
+    w->types = calloc(1, sizeof *w->types);
+    assert_non_null(w->types);
+    sim_robot_type_default(&w->types[0]);
+    w->nrobots = 2;
+    w->robots = calloc(2, sizeof *w->robots);
+    assert_non_null(w->robots);
+    snprintf(w->robots[0].name, sizeof w->robots[0].name, "cart0");
+    snprintf(w->robots[1].name, sizeof w->robots[1].name, "cart1");
+    w->robots[0].x = x0;
+    w->robots[1].x = x1;
+}
+
+/* A box obstacle x0..x1, y0..y1, z0..z1. */
+static void add_box(sim_world *w, const char *name, double x0, double y0, double x1, double y1,
+                    double z0, double z1, int material)
+{
+    w->obstacles = realloc(w->obstacles, sizeof *w->obstacles * (size_t)(w->nobstacles + 1));
+    assert_non_null(w->obstacles);
+    sim_obstacle *o = &w->obstacles[w->nobstacles++];
+    memset(o, 0, sizeof *o);
+    snprintf(o->name, sizeof o->name, "%s", name);
+    o->shape.n = 4;
+    o->shape.v = malloc(sizeof *o->shape.v * 4);
+    assert_non_null(o->shape.v);
+    sim_vec2 v[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+    memcpy(o->shape.v, v, sizeof v);
+    o->z_bottom = z0;
+    o->z_top = z1;
+    o->material = material;
+}
+
+/* Every bundle ray of the trace met what a lone sensors_cast meets. */
+static void assert_bundle_rays_cast(const sensors_scene *s, const sensors_sonar_ray *rays, int n)
+{
+    int bundle = 0;
+    for (int i = 0; i < n; i++) {
+        const sensors_sonar_ray *r = &rays[i];
+        if (r->kind != SENSORS_SONAR_RAY_BUNDLE)
+            continue;
+        bundle++;
+        sensors_hit h;
+        bool found = sensors_cast(s, r->org, r->dir, r->tmax, r->ignore, &h);
+        if (found != r->hit || (found && fabs(h.t - r->len) > 1e-9 * fmax(1.0, h.t)))
+            fail_msg("bundle ray %d: the model met %s at %.9f, a cast %s at %.9f", i,
+                     r->hit ? "something" : "nothing", r->len, found ? "something" : "nothing",
+                     found ? h.t : r->tmax);
+    }
+    assert_true(bundle > 0);
+}
+
+/*
+ * A ring of six on one cart, over a rough floor, a low box 0.5 m ahead of
+ * it and the other cart 0.75 m behind: every leg of every bundle meets what
+ * Embree says it meets, those that meet only the floor near the ring
+ * included; and so after the other cart has gone when the scene's tree
+ * does not know it yet (for every ray it still stands there).
+ */
+static void bundle_rays_match_casts(void **state)
+{
+    (void)state;
+    sim_world w;
+    world_init(&w, ROUGH);
+    w.materials[ROUGH].sound_roughness = 0.3;
+    add_wall(&w, "north", -4.0, 3.0, 5.0, 3.0, ROUGH);
+    add_box(&w, "crate", 1.15, -0.5, 1.5, 0.5, 0.0, 0.2, ROUGH);
+    /* The default outline runs from -0.2 to 0.8 m: cart1's nose 0.75 m behind the ring. */
+    two_carts(&w, 0.0, -1.6);
+    sensors_scene *s = scene_of(&w);
+    sim_sonar_def d = sonar_def(-70.0);
+    sensors_sonar_tx tx[6];
+    for (int i = 0; i < 6; i++) {
+        double a = i * M_PI / 3.0;
+        tx[i] = tx_at(&d, 0.3 + 0.35 * cos(a), 0.35 * sin(a), 0.4, a);
+        tx[i].robot = 0;
+        tx[i].sensor = i;
+    }
+    static sensors_sonar_ray rays[20000];
+    reading_buf b[6];
+    uint64_t seeds[6] = {1, 2, 3, 4, 5, 6};
+    uint64_t *rngs[6];
+    sensors_reading *outs[6];
+    for (int i = 0; i < 6; i++) {
+        reading_init(&b[i]);
+        rngs[i] = &seeds[i];
+        outs[i] = &b[i].r;
+    }
+    sensors_sonar_trace tr = {.rays = rays, .cap = 20000};
+    sensors_sonar_fire(s, tx, 6, rngs, outs, MAX_ECHOES, &tr);
+    assert_true(tr.n == tr.cast);
+    assert_bundle_rays_cast(s, rays, tr.n);
+    sensors_scene_set_pose(s, 1, 20.0, 0.0, 0.0);
+    sensors_scene_commit_poses(s);
+    tr = (sensors_sonar_trace){.rays = rays, .cap = 20000};
+    sensors_sonar_fire(s, tx, 6, rngs, outs, MAX_ECHOES, &tr);
+    assert_true(tr.n == tr.cast);
+    assert_bundle_rays_cast(s, rays, tr.n);
+    sensors_scene_destroy(s);
+    sim_world_free(&w);
+}
+
+/*
+ * Twelve transducers of mixed kinds, on two carts 16 m apart, firing
+ * together: each hears, bit for bit, what its own ping gives (what is
+ * late for one cart's receivers may not be for the other's).
+ */
+static void mixed_fire_matches_ping(void **state)
+{
+    (void)state;
+    sim_world w;
+    world_init(&w, ROUGH);
+    w.materials[ROUGH].sound_roughness = 0.2;
+    add_wall(&w, "north", -10.0, 4.0, 10.0, 4.0, ROUGH);
+    add_wall(&w, "south", 10.0, -4.0, -10.0, -4.0, SMOOTH);
+    add_wall(&w, "west", -10.0, -4.0, -10.0, 4.0, ROUGH);
+    add_wall(&w, "east", 10.0, 4.0, 10.0, -4.0, ROUGH);
+    two_carts(&w, -8.0, 8.0);
+    sensors_scene *s = scene_of(&w);
+    enum { N = 12 };
+    sim_sonar_def d[N];
+    sensors_sonar_tx tx[N];
+    for (int i = 0; i < N; i++) {
+        /* Cart 1's hear much fainter echoes: late ones off the far walls too. */
+        d[i] = sonar_def(i < N / 2 ? -65.0 + (i % 3) * 5.0 : -95.0);
+        d[i].rays = i % 4 == 0 ? 100 : i % 4 == 1 ? 16 : 64;
+        d[i].max_reflections = 1 + i % 4;
+        d[i].max_range = i % 5 == 0 ? 6.0 : 10.7;
+        d[i].humidity = i % 2 ? 0.3 : 0.5;
+        d[i].absorption = i % 6 == 0 ? -1.0 : ALPHA;
+        d[i].tof_noise = 2e-5;
+        d[i].threshold_noise = 1.0;
+        int robot = i < N / 2 ? 0 : 1;
+        double a = (i % (N / 2)) * M_PI / 3.0, x0 = robot ? 8.0 : -8.0;
+        tx[i] = tx_at(&d[i], x0 + 0.3 + 0.35 * cos(a), 0.35 * sin(a), 0.3 + 0.05 * (i % 3), a);
+        tx[i].robot = robot;
+        tx[i].sensor = i;
+    }
+    static reading_buf fb[N], pb;
+    uint64_t seeds[N];
+    uint64_t *rngs[N];
+    sensors_reading *outs[N];
+    for (int i = 0; i < N; i++) {
+        reading_init(&fb[i]);
+        seeds[i] = 100 + (uint64_t)i;
+        rngs[i] = &seeds[i];
+        outs[i] = i == 5 ? NULL : &fb[i].r;
+    }
+    sensors_sonar_fire(s, tx, N, rngs, outs, MAX_ECHOES, NULL);
+    int heard = 0;
+    for (int i = 0; i < N; i++) {
+        if (!outs[i])
+            continue;
+        uint64_t seed = 100 + (uint64_t)i;
+        reading_init(&pb);
+        sensors_sonar_ping(s, tx, N, i, &seed, &pb.r, MAX_ECHOES);
+        assert_memory_equal(&pb.r.range, &fb[i].r.range, sizeof pb.r.range);
+        assert_memory_equal(&pb.r.threshold, &fb[i].r.threshold, sizeof pb.r.threshold);
+        assert_int_equal(pb.r.nechoes, fb[i].r.nechoes);
+        assert_memory_equal(pb.e, fb[i].e, sizeof pb.e[0] * (size_t)pb.r.nechoes);
+        heard += pb.r.nechoes > 0;
+    }
+    assert_true(heard > N / 2);
+    sensors_scene_destroy(s);
+    sim_world_free(&w);
+}
+
 /*
  * `marie sense --json` on a fixture world: the probe's transducer 2 m from a
  * smooth wall reports range 2 m and one echo whose path names the wall.
@@ -932,6 +1101,8 @@ int main(void)
         cmocka_unit_test(air_and_transducer),
         cmocka_unit_test(refuses_bad_input),
         cmocka_unit_test(ring_fire_matches_ping),
+        cmocka_unit_test(bundle_rays_match_casts),
+        cmocka_unit_test(mixed_fire_matches_ping),
         cmocka_unit_test(sense_reports_echoes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
