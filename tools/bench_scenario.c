@@ -3,8 +3,8 @@
  * worlds/hall.yaml with one MARIE cart (24-transducer sonar ring, 361-beam
  * laser at 10 Hz, its detectors) driving a circle, physics at 1 kHz, logging
  * at 50 Hz, all outputs written; once without frames and once with 640x480
- * frames at 10 Hz. Each run happens in a child process, so that its peak
- * memory is its own.
+ * frames at 10 Hz. Each figure is the median of five runs, each in a child
+ * process, so that its peak memory is its own.
  */
 #include <math.h>
 #include <stdio.h>
@@ -92,11 +92,45 @@ static int run_child(const char *world, double duration, bool frames, double *rt
     return 0;
 }
 
+/* Runs of each kind: the figure is their median. */
+#define RUNS 5
+
+static int by_value(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/*
+ * The median real-time factor of RUNS runs of `duration` simulated seconds
+ * each, and the largest peak memory among them. A shared or virtual machine
+ * runs the same instructions at speeds that differ by a third from one
+ * second to the next; the median of short runs says what the program does
+ * where one long run says what the machine did.
+ */
+static int median_of_runs(const char *world, double duration, bool frames, double *rtf,
+                          double *rss_mb)
+{
+    double v[RUNS], peak = 0.0;
+    for (int i = 0; i < RUNS; i++) {
+        double mb = 0.0;
+        if (run_child(world, duration, frames, &v[i], &mb))
+            return -1;
+        peak = fmax(peak, mb);
+    }
+    qsort(v, RUNS, sizeof *v, by_value);
+    *rtf = v[RUNS / 2];
+    if (rss_mb)
+        *rss_mb = peak;
+    return 0;
+}
+
 int bench_scenario(bench_report *r)
 {
     int rc = 0;
-    rc |= run_child(r->world, fmax(10.0, 60.0 * r->seconds), false, &r->scenario_rtf,
-                    &r->peak_rss_mb);
-    rc |= run_child(r->world, fmax(5.0, 10.0 * r->seconds), true, &r->scenario_rtf_frames, NULL);
+    rc |= median_of_runs(r->world, fmax(10.0, 12.0 * r->seconds), false, &r->scenario_rtf,
+                         &r->peak_rss_mb);
+    rc |= median_of_runs(r->world, fmax(4.0, 4.0 * r->seconds), true, &r->scenario_rtf_frames,
+                         NULL);
     return rc;
 }
