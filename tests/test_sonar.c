@@ -806,6 +806,15 @@ static void refuses_bad_input(void **state)
     sim_world_free(&w);
 }
 
+/* A ping's reading against the same transducer's from a fire: bit for bit. */
+static void assert_same_reading(const reading_buf *ping, const reading_buf *fire)
+{
+    assert_memory_equal(&ping->r.range, &fire->r.range, sizeof ping->r.range);
+    assert_memory_equal(&ping->r.threshold, &fire->r.threshold, sizeof ping->r.threshold);
+    assert_int_equal(ping->r.nechoes, fire->r.nechoes);
+    assert_memory_equal(ping->e, fire->e, sizeof ping->e[0] * (size_t)ping->r.nechoes);
+}
+
 /*
  * A ring of four transducers in a room with reflecting floor and rough
  * walls: what each hears from a fire equals its own ping, bit for bit, and
@@ -858,9 +867,7 @@ static void ring_fire_matches_ping(void **state)
         reading_init(&pb);
         sensors_sonar_ping(s, tx, 4, i, &seed, &pb.r, MAX_ECHOES);
         assert_false(isnan(fb[i].r.range));
-        assert_true(pb.r.range == fb[i].r.range);
-        assert_int_equal(pb.r.nechoes, fb[i].r.nechoes);
-        assert_memory_equal(pb.e, fb[i].e, sizeof pb.e[0] * (size_t)pb.r.nechoes);
+        assert_same_reading(&pb, &fb[i]);
         /* Echoes arrive in order and carry c t / 2. */
         for (int k = 1; k < pb.r.nechoes; k++)
             assert_true(pb.e[k].t >= pb.e[k - 1].t);
@@ -1029,10 +1036,7 @@ static void mixed_fire_matches_ping(void **state)
         uint64_t seed = 100 + (uint64_t)i;
         reading_init(&pb);
         sensors_sonar_ping(s, tx, N, i, &seed, &pb.r, MAX_ECHOES);
-        assert_memory_equal(&pb.r.range, &fb[i].r.range, sizeof pb.r.range);
-        assert_memory_equal(&pb.r.threshold, &fb[i].r.threshold, sizeof pb.r.threshold);
-        assert_int_equal(pb.r.nechoes, fb[i].r.nechoes);
-        assert_memory_equal(pb.e, fb[i].e, sizeof pb.e[0] * (size_t)pb.r.nechoes);
+        assert_same_reading(&pb, &fb[i]);
         heard += pb.r.nechoes > 0;
     }
     assert_true(heard > N / 2);
