@@ -77,7 +77,7 @@ static int parse_plant(yaml_doc *c, yaml_node *m, sim_plant_override *ov)
             return yaml_error(c, m->key[k], "unknown plant parameter '%s' (expected one of: %s)",
                               key ? key : "?", list);
         }
-        double v;
+        double v = 0;
         if (number_in(c, m->item[k], f->key, f->lo, f->hi, &v))
             return -1;
         *(double *)((char *)ov + f->offset) = v * f->scale;

@@ -164,7 +164,7 @@ int yaml_opt_int(yaml_doc *doc, const yaml_node *m, const char *key, long lo, lo
     const yaml_node *n = yaml_get(m, key);
     if (!n)
         return 0;
-    long v;
+    long v = 0;
     if (yaml_int(doc, n, key, lo, hi, &v))
         return -1;
     *out = (int)v;

@@ -184,7 +184,7 @@ static void rig_run_segment(rig *r, double max_seconds)
 /* The first queued event of a kind (others are dropped); false if none. */
 static bool find_event(rig *r, vcart_event_kind kind, vcart_event *out)
 {
-    vcart_event ev;
+    vcart_event ev = {0};
     bool found = false;
     while (vcart_poll_event(r->vc, &ev))
         if (ev.kind == kind && !found) {
@@ -359,7 +359,7 @@ static void test_circle(void **state)
        from 0 cost at the start (under 0.01 rad at 1.54 1/(m s)). */
     assert_below(fabs(ref.theta - 2.0 * M_PI), 0.01);
     assert_below(hypot(ref.x, ref.y), 0.02);
-    vcart_event ev;
+    vcart_event ev = {0};
     assert_true(find_event(&r, VCART_EV_SEGMENT_COMPLETE, &ev));
     rig_free(&r);
 
@@ -461,7 +461,7 @@ static void test_straight_stop(void **state)
     assert_true(t10 > 0.0 && t90 > t10);
     assert_near(0.8 * v / (t90 - t10), a, 0.05 * a);
     /* 3 m in v/a + (3 - v^2/a)/v + v/a = 5.35 s of commanded motion. */
-    vcart_event ev;
+    vcart_event ev = {0};
     assert_true(find_event(&r, VCART_EV_SEGMENT_COMPLETE, &ev));
     assert_near(ev.time, 2 * v / a + (3.0 - v * v / a) / v, 2 * T);
     free(tr);
@@ -579,7 +579,7 @@ static void test_singularity(void **state)
                                   .turn_rate = 0.5};
     assert_int_equal(vcart_wheelchair(r.vc, &w, err, sizeof err), VCART_LIMITED);
     assert_true(contains(err, "singularity"));
-    vcart_event ev;
+    vcart_event ev = {0};
     assert_true(find_event(&r, VCART_EV_LIMIT, &ev));
     assert_true(contains(ev.detail, "singularity"));
     /* The steering limit: max_curvature, unless the driven (left, inner)
@@ -653,7 +653,7 @@ static void test_refused_commands(void **state)
         assert_int_equal(vcart_bicycle(r.vc, &bad[i].s, err, sizeof err), VCART_E_INVALID);
         if (!contains(err, bad[i].field) || !contains(err, bad[i].limit))
             fail_msg("case %zu: '%s' lacks '%s' or '%s'", i, err, bad[i].field, bad[i].limit);
-        vcart_event ev;
+        vcart_event ev = {0};
         assert_true(find_event(&r, VCART_EV_INVALID_COMMAND, &ev));
         assert_string_equal(ev.detail, err);
     }
@@ -715,7 +715,7 @@ static void test_bumper_wall(void **state)
     assert_below(fabs(s.v), 0.01);
     assert_true(s.x > 0.15 && s.x < 0.25); /* bumper at the face x = 1.0 */
     assert_int_equal(c.n[VCART_EV_BUMPER], 1);
-    vcart_event ev;
+    vcart_event ev = {0};
     assert_true(find_event(&r, VCART_EV_BUMPER, &ev));
     assert_int_equal(ev.zone, VCART_ZONE_FRONT);
     assert_near(ev.time, c.last_time[VCART_EV_BUMPER], 0.0);
@@ -773,7 +773,7 @@ static void test_following_error_blocked(void **state)
     vcart_bicycle_segment seg = {.length = 2.0, .velocity = 0.5, .acceleration = 0.5};
     assert_int_equal(vcart_bicycle(r.vc, &seg, err, sizeof err), VCART_OK);
     rig_run(&r, 3.0);
-    vcart_event ev;
+    vcart_event ev = {0};
     assert_true(find_event(&r, VCART_EV_FOLLOWING_ERROR, &ev));
     assert_true(ev.axis == VCART_AXIS_LEFT || ev.axis == VCART_AXIS_RIGHT);
     /* The error passed 0.039 m (the board's 2000 ticks) or the cart's 0.10 m
@@ -820,7 +820,7 @@ static void test_following_error_slip(void **state)
     vcart_bicycle_segment seg = {.length = 3.0, .velocity = 0.3, .acceleration = 0.5};
     assert_int_equal(vcart_bicycle(r.vc, &seg, err, sizeof err), VCART_OK);
     rig_run(&r, 4.0);
-    vcart_event ev;
+    vcart_event ev = {0};
     assert_true(find_event(&r, VCART_EV_FOLLOWING_ERROR, &ev));
     assert_int_equal(vcart_exceptions(r.vc), VCART_EXC_FOLLOWING);
     sim_robot_state s = truth(&r);
@@ -915,7 +915,7 @@ static void test_side_bumpers_and_stop(void **state)
     seg.length = 0.4; /* 0.64 / (2 x 0.4) = 0.8 m/s^2 needed */
     assert_int_equal(vcart_bicycle(r.vc, &seg, err, sizeof err), VCART_LIMITED);
     assert_true(contains(err, "braking at 0.8000 m/s^2"));
-    vcart_event ev;
+    vcart_event ev = {0};
     assert_true(find_event(&r, VCART_EV_LIMIT, &ev));
 
     /* Time must move on. */
@@ -938,7 +938,7 @@ static void test_event_queue(void **state)
     }
     assert_int_equal(c.n[VCART_EV_INVALID_COMMAND], 70);
     assert_int_equal(vcart_events_lost(r.vc), 6);
-    vcart_event ev;
+    vcart_event ev = {0};
     assert_true(vcart_poll_event(r.vc, &ev));
     assert_true(contains(ev.detail, "length -7 m"));
     int n = 1;
