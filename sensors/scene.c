@@ -514,20 +514,8 @@ void sensors_scene_cast_fan(const sensors_scene *s, const double org[3],
         for (int i = 0; i < 16; i++) {
             const double *d = dirs[b + (i < m ? i : 0)];
             valid[i] = i < m && org_ok && finite3(d) ? -1 : 0;
-            rh.ray.org_x[i] = (float)org[0];
-            rh.ray.org_y[i] = (float)org[1];
-            rh.ray.org_z[i] = (float)org[2];
-            rh.ray.dir_x[i] = (float)d[0];
-            rh.ray.dir_y[i] = (float)d[1];
-            rh.ray.dir_z[i] = (float)d[2];
-            rh.ray.tnear[i] = 0.0f;
-            rh.ray.tfar[i] = valid[i] ? sensors_ray_far(org, d, tmax) : 0.0f;
-            rh.ray.time[i] = 0.0f;
-            rh.ray.mask[i] = mask;
-            rh.ray.id[i] = (unsigned)i;
-            rh.ray.flags[i] = 0;
-            rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+            sensors_packet_lane(&rh, i, org, d, valid[i] ? sensors_ray_far(org, d, tmax) : 0.0f,
+                                mask);
         }
         rtcIntersect16(valid, s->top, &ctx.rtc, &rh);
         for (int i = 0; i < m; i++)

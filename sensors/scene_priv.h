@@ -99,4 +99,25 @@ double sensors_floor_t(const double org[3], const double dir[3]);
    caster uses it, so a ray stops where sensors_cast's would). */
 float sensors_ray_far(const double org[3], const double dir[3], double tmax);
 
+/* Lane i of a packet: a ray from org along dir, as far as tfar (Embree's
+   float reach), with that mask and no hit yet. */
+static inline void sensors_packet_lane(struct RTCRayHit16 *rh, int i, const double org[3],
+                                       const double dir[3], float tfar, unsigned mask)
+{
+    rh->ray.org_x[i] = (float)org[0];
+    rh->ray.org_y[i] = (float)org[1];
+    rh->ray.org_z[i] = (float)org[2];
+    rh->ray.dir_x[i] = (float)dir[0];
+    rh->ray.dir_y[i] = (float)dir[1];
+    rh->ray.dir_z[i] = (float)dir[2];
+    rh->ray.tnear[i] = 0.0f;
+    rh->ray.tfar[i] = tfar;
+    rh->ray.time[i] = 0.0f;
+    rh->ray.mask[i] = mask;
+    rh->ray.id[i] = (unsigned)i;
+    rh->ray.flags[i] = 0;
+    rh->hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+}
+
 #endif

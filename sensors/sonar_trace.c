@@ -227,32 +227,12 @@ static void cast_legs(sonar_work *w, int m, const ray_state *rs, const int *idx,
             valid[i] = i < np ? -1 : 0;
             /* Lanes past the end repeat the first ray, with no reach: some of
                Embree's kernels trace every lane of a packet, valid or not. */
-            if (i >= np) {
-                rh.ray.org_x[i] = rh.ray.org_x[0];
-                rh.ray.org_y[i] = rh.ray.org_y[0];
-                rh.ray.org_z[i] = rh.ray.org_z[0];
-                rh.ray.dir_x[i] = rh.ray.dir_x[0];
-                rh.ray.dir_y[i] = rh.ray.dir_y[0];
-                rh.ray.dir_z[i] = rh.ray.dir_z[0];
-                rh.ray.tfar[i] = -INFINITY;
-            } else {
-                const ray_state *r = &rs[idx[todo ? todo[b + i] : b + i]];
-                rh.ray.org_x[i] = (float)r->org[0];
-                rh.ray.org_y[i] = (float)r->org[1];
-                rh.ray.org_z[i] = (float)r->org[2];
-                rh.ray.dir_x[i] = (float)r->dir[0];
-                rh.ray.dir_y[i] = (float)r->dir[1];
-                rh.ray.dir_z[i] = (float)r->dir[2];
-                rh.ray.tfar[i] = todo ? l->far[b + i]
-                                      : sensors_ray_far(r->org, r->dir, lmax - r->len);
-            }
-            rh.ray.tnear[i] = 0.0f;
-            rh.ray.time[i] = 0.0f;
-            rh.ray.mask[i] = mask;
-            rh.ray.id[i] = (unsigned)i;
-            rh.ray.flags[i] = 0;
-            rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+            int k = i < np ? i : 0;
+            const ray_state *r = &rs[idx[todo ? todo[b + k] : b + k]];
+            float far = i >= np ? -INFINITY
+                        : todo  ? l->far[b + i]
+                                : sensors_ray_far(r->org, r->dir, lmax - r->len);
+            sensors_packet_lane(&rh, i, r->org, r->dir, far, mask);
         }
         rtcIntersect16(valid, sc->top, &ctx.rtc, &rh);
         for (int i = 0; i < np; i++) {

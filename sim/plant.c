@@ -47,12 +47,7 @@ sim_plant_def sim_plant_default_def(void)
 
 static int check_def(const sim_plant_def *d, char *err, size_t errlen)
 {
-    const struct {
-        bool ok;
-        const char *what;
-        double v;
-        const char *rule;
-    } rules[] = {
+    const plant_rule rules[] = {
         {d->dt > 0 && d->dt <= 0.01, "dt", d->dt, "in (0, 0.01] s"},
         {d->gravity >= 0, "gravity", d->gravity, "zero or positive (m/s^2)"},
         {d->max_speed > 0, "max_speed", d->max_speed, "positive (m/s)"},
@@ -66,13 +61,7 @@ static int check_def(const sim_plant_def *d, char *err, size_t errlen)
         {d->robot_friction >= 0, "robot_friction", d->robot_friction, "zero or positive"},
         {d->knuckle_mass > 0, "knuckle_mass", d->knuckle_mass, "positive (kg)"},
     };
-    for (size_t i = 0; i < sizeof rules / sizeof rules[0]; i++)
-        if (!rules[i].ok || !isfinite(rules[i].v)) {
-            snprintf(err, errlen, "plant: %s is %g, it must be %s", rules[i].what, rules[i].v,
-                     rules[i].rule);
-            return -1;
-        }
-    return 0;
+    return plant_check_rules(rules, sizeof rules / sizeof rules[0], NULL, err, errlen);
 }
 
 static int check_world(const sim_world *w, char *err, size_t errlen)

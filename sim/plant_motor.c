@@ -45,6 +45,7 @@ void plant_motor_begin(plant_motor *m, double dt, double end)
        mean over the step, the last value held from its instant to the end. */
     double held = end - m->u_since;
     m->applied = held > 0 ? (m->u_sum + m->u * held) / dt : m->u;
+    /* The weights add up to dt only to rounding: keep the mean within -1..1. */
     m->applied = m->applied < -1.0 ? -1.0 : m->applied > 1.0 ? 1.0 : m->applied;
     m->u_sum = 0;
     m->u_since = end;

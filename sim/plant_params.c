@@ -28,13 +28,27 @@ static int apply(double *field, double ov, const char *robot, const char *what,
     return 0;
 }
 
+int plant_check_rules(const plant_rule *rules, size_t n, const char *robot, char *err,
+                      size_t errlen)
+{
+    for (size_t i = 0; i < n; i++) {
+        const plant_rule *r = &rules[i];
+        if (r->ok && isfinite(r->v))
+            continue;
+        if (robot)
+            snprintf(err, errlen, "robot '%s': %s is %g, it must be %s", robot, r->what, r->v,
+                     r->rule);
+        else
+            snprintf(err, errlen, "plant: %s is %g, it must be %s", r->what, r->v, r->rule);
+        return -1;
+    }
+    return 0;
+}
+
 static int check(bool ok, const char *robot, const char *what, double v, const char *rule,
                  char *err, size_t errlen)
 {
-    if (ok && isfinite(v))
-        return 0;
-    snprintf(err, errlen, "robot '%s': %s is %g, it must be %s", robot, what, v, rule);
-    return -1;
+    return plant_check_rules(&(plant_rule){ok, what, v, rule}, 1, robot, err, errlen);
 }
 
 static int check_motor(const sim_motor_def *m, const char *robot, const char *which,
@@ -98,12 +112,7 @@ int plant_params_resolve(const sim_robot_type *t, const sim_plant_override *ov,
                 return -1;
     }
     const sim_chassis_def *c = &q.ch;
-    const struct {
-        bool ok;
-        const char *what;
-        double v;
-        const char *rule;
-    } rules[] = {
+    const plant_rule rules[] = {
         {c->wheelbase > 0, "wheelbase", c->wheelbase, "positive (m)"},
         {c->rear_track > 0, "rear_track", c->rear_track, "positive (m)"},
         {c->kingpin_track > 0, "kingpin_track", c->kingpin_track, "positive (m)"},
@@ -122,9 +131,8 @@ int plant_params_resolve(const sim_robot_type *t, const sim_plant_override *ov,
         {c->com_height > 0, "com_height", c->com_height, "positive (m)"},
         {q.tyre_scale >= 0, "tyre_friction_scale", q.tyre_scale, "zero or positive"},
     };
-    for (size_t i = 0; i < sizeof rules / sizeof rules[0]; i++)
-        if (check(rules[i].ok, robot, rules[i].what, rules[i].v, rules[i].rule, err, errlen))
-            return -1;
+    if (plant_check_rules(rules, sizeof rules / sizeof rules[0], robot, err, errlen))
+        return -1;
     if (check_motor(&q.drive, robot, "drive", err, errlen) ||
         check_motor(&q.steer, robot, "steer", err, errlen))
         return -1;

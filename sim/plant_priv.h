@@ -159,6 +159,20 @@ struct sim_plant {
     char failure[PLANT_MSG_MAX];
 };
 
+/* A rule a parameter must keep: whether it does, its name, value and the
+   rule in words (with the unit). */
+typedef struct plant_rule {
+    bool ok;
+    const char *what;
+    double v;
+    const char *rule;
+} plant_rule;
+
+/* 0 if every rule holds with a finite value; else -1 and "robot 'ROBOT':
+   WHAT is V, it must be RULE" in err ("plant: ..." when robot is NULL). */
+int plant_check_rules(const plant_rule *rules, size_t n, const char *robot, char *err,
+                      size_t errlen);
+
 /* plant_params.c: the type's values with the overrides, checked (0, or -1). */
 int plant_params_resolve(const sim_robot_type *t, const sim_plant_override *ov,
                          plant_params *out, const char *robot, char *err,

@@ -1,5 +1,16 @@
-/* bench_embree.c - the bare rtcIntersect1 loop of `marie bench`. */
+/* bench_embree.c - the poses and the bare rtcIntersect1 loop of `marie bench`. */
+#include <math.h>
+
 #include "tools/bench_embree.h"
+
+void bench_ray_poses(const sim_world *w, int n, double *x, double *y, double *yaw)
+{
+    for (int k = 0; k < n; k++) {
+        x[k] = w->robots[0].x + 0.5 * k;
+        y[k] = w->robots[0].y;
+        yaw[k] = w->robots[0].yaw + 2.0 * M_PI * k / n;
+    }
+}
 
 double bench_bare_loop(const sensors_scene *scene, const struct RTCRayHit *rays, long n)
 {

@@ -98,11 +98,7 @@ int bench_sensors(bench_report *rep)
     }
     /* Poses around the world's robot 0, turning a full circle. */
     double px[POSES], py[POSES], pyaw[POSES];
-    for (int k = 0; k < POSES; k++) {
-        px[k] = w.robots[0].x + 0.5 * k;
-        py[k] = w.robots[0].y;
-        pyaw[k] = w.robots[0].yaw + 2.0 * M_PI * k / POSES;
-    }
+    bench_ray_poses(&w, POSES, px, py, pyaw);
     /* Calibrate: how many scans fill the budget, split over poses and sides. */
     double t0 = bench_now();
     int cal = 0;

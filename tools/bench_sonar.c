@@ -146,11 +146,7 @@ int bench_sonar(bench_report *rep)
     }
     /* Poses along free floor from robot 0's start, turning a full circle. */
     double px[POSES], py[POSES], pyaw[POSES];
-    for (int k = 0; k < POSES; k++) {
-        px[k] = w.robots[0].x + 0.5 * k;
-        py[k] = w.robots[0].y;
-        pyaw[k] = w.robots[0].yaw + 2.0 * M_PI * k / POSES;
-    }
+    bench_ray_poses(&w, POSES, px, py, pyaw);
 
     /* Record the rays of one ring scan at every pose (outside any timing). */
     sensors_sonar_trace count = {0};
