@@ -15,10 +15,7 @@ option(MARIE_WERROR "Treat warnings as errors" ON)
 option(MARIE_TESTS "Build the cmocka test suites" ${PROJECT_IS_TOP_LEVEL})
 
 # Reproducible floating point: no fused multiply-add contraction, no fast-math.
-add_compile_options(-Wall -Wextra -ffp-contract=off)
-if(MARIE_WERROR)
-  add_compile_options(-Werror)
-endif()
+add_compile_options(-ffp-contract=off)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 if(MARIE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -47,14 +44,73 @@ if(NOT MARIE_ODE_DOUBLE)
   message(FATAL_ERROR "ODE must be built in double precision (dDOUBLE)")
 endif()
 
-# Modules include each other as "sim/world.h", "pmc/pmc.h", ...
-include_directories(${PROJECT_SOURCE_DIR})
+# marie_add_library(LAYER SOURCES ... [PUBLIC_LAYERS ...] [PRIVATE_LAYERS ...]
+#                   [PUBLIC ...] [PRIVATE ...])
+#
+# One layer of the library: its sources compiled once, position independent,
+# into libmarie_LAYER.so (versioned, with a SONAME) and libmarie_LAYER.a.
+# The folder of the calling CMakeLists.txt holds the layer's public header
+# and is the only include folder it adds, PUBLIC; the layers it builds on
+# are named in PUBLIC_LAYERS, those it uses inside only in PRIVATE_LAYERS
+# (each linked as the same kind, shared or static); PUBLIC and PRIVATE take
+# other libraries and imported targets.
+# Targets: marie_LAYER (shared, exported as marie::LAYER) and
+# marie_LAYER_static, which the program and the test suites link.
+function(marie_add_library layer)
+  cmake_parse_arguments(A "" "" "SOURCES;PUBLIC_LAYERS;PRIVATE_LAYERS;PUBLIC;PRIVATE" ${ARGN})
+  set(obj marie_${layer}_objects)
+  add_library(${obj} OBJECT ${A_SOURCES})
+  set_target_properties(${obj} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(${obj} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${obj} PRIVATE ${MARIE_WARNINGS})
+  set(static_layers "")
+  set(shared_layers "")
+  set(static_private "")
+  set(shared_private "")
+  foreach(l IN LISTS A_PUBLIC_LAYERS)
+    list(APPEND static_layers marie_${l}_static)
+    list(APPEND shared_layers marie_${l})
+  endforeach()
+  foreach(l IN LISTS A_PRIVATE_LAYERS)
+    list(APPEND static_private marie_${l}_static)
+    list(APPEND shared_private marie_${l})
+  endforeach()
+  target_link_libraries(${obj} PUBLIC ${static_layers} ${A_PUBLIC}
+                        PRIVATE ${static_private} ${A_PRIVATE})
 
-add_subdirectory(sim)
+  add_library(marie_${layer} SHARED $<TARGET_OBJECTS:${obj}>)
+  add_library(marie_${layer}_static STATIC $<TARGET_OBJECTS:${obj}>)
+  set_target_properties(marie_${layer} PROPERTIES
+    OUTPUT_NAME marie_${layer} EXPORT_NAME ${layer}
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  set_target_properties(marie_${layer}_static PROPERTIES OUTPUT_NAME marie_${layer})
+  foreach(t marie_${layer} marie_${layer}_static)
+    target_include_directories(${t} PUBLIC
+      $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/marie>)
+  endforeach()
+  target_link_libraries(marie_${layer} PUBLIC ${shared_layers} ${A_PUBLIC}
+                        PRIVATE ${shared_private} ${A_PRIVATE})
+  target_link_libraries(marie_${layer}_static PUBLIC ${static_layers} ${A_PUBLIC}
+                        PRIVATE ${static_private} ${A_PRIVATE})
+endfunction()
+
+# Warnings, per target (the options above are for every target alike).
+set(MARIE_WARNINGS -Wall -Wextra)
+if(MARIE_WERROR)
+  list(APPEND MARIE_WARNINGS -Werror)
+endif()
+
+# Low to high: each folder uses only the layers added before it
+# (docs/architecture.md; tests/check_layers checks every #include).
+add_subdirectory(sim/yaml)
+add_subdirectory(sim/world)
+add_subdirectory(sim/plant)
 add_subdirectory(pmc)
 add_subdirectory(vcart)
 add_subdirectory(sensors)
 add_subdirectory(render)
+add_subdirectory(sim)
 add_subdirectory(tools)
 
 if(MARIE_TESTS)

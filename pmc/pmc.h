@@ -5,8 +5,9 @@
  * (axes 0..3; the cart uses 0 = left drive, 1 = right drive, 2 = steering).
  * This API hides the chips' registers behind encoder ticks, seconds and an
  * amplifier output normalized to -1..1. The real driver and the simulated one
- * (pmc_sim.c) implement the same functions, so the layers above cannot tell
- * them apart; only the pmc_sim_* calls at the end exist in simulation alone.
+ * (pmc_sim.h) implement the same functions, so the layers above cannot tell
+ * them apart. Nothing here knows of a simulation: the simulated board's own
+ * calls (creation, the servo sample, its registers) are in pmc_sim.h.
  *
  * Every call returns PMC_OK or a negative pmc_error. A rejected call changes
  * nothing on the axis and sets its command-error status bit, as the chip does.
@@ -151,140 +152,5 @@ int pmc_acceleration_to_register(const pmc_board *b, double ticks_per_s2, int32_
 double pmc_acceleration_from_register(const pmc_board *b, int32_t reg);
 /* s <-> whole sample periods, 1..256 (the derivative sampling interval). */
 int pmc_interval_to_samples(const pmc_board *b, double seconds, int *samples);
-
-/* --- simulation only ------------------------------------------------------ */
-
-/* How the simulated board reaches the plant: one encoder and one amplifier per axis. */
-typedef struct pmc_sim_io {
-    void *ctx;                                     /* passed back to both */
-    int32_t (*read_encoder)(void *ctx, int axis);  /* ticks, may wrap */
-    void (*write_output)(void *ctx, int axis, double u); /* -1..1 */
-} pmc_sim_io;
-
-/* What a simulated board is. */
-typedef struct pmc_sim_def {
-    double clock_hz; /* LM628 clock, Hz (default 8e6: 256 us sample period) */
-    int dac_bits;    /* 8 or 12 (default 12) */
-    int axes;        /* axes in use, 1..PMC_AXES (default 3) */
-    /* Encoder counts from one index pulse to the next on each axis (one
-       pulse per motor turn: the encoder's counts per turn), the pulse where
-       the count is a multiple of it; 0 (default): no index channel. */
-    int32_t index_period[PMC_AXES];
-} pmc_sim_def;
-
-/* The defaults above. */
-pmc_sim_def pmc_sim_default_def(void);
-
-/*
- * 0 if def describes a board that can be built; otherwise -1 with a message
- * naming the field and its allowed range in err (at most errlen bytes).
- * clock_hz: 1e6..8e6 (the LM628-8 is the fastest part); dac_bits 8 or 12;
- * axes 1..PMC_AXES.
- */
-int pmc_sim_check_def(const pmc_sim_def *def, char *err, size_t errlen);
-
-/* Creates a simulated board at power-on. NULL if def is out of range.
-   io may be NULL (encoders read 0, outputs go nowhere); it is copied. */
-pmc_board *pmc_sim_create(const pmc_sim_def *def, const pmc_sim_io *io);
-/* Frees a board; NULL is fine. */
-void pmc_sim_destroy(pmc_board *b);
-
-/* One servo sample of every axis: read encoders, profile, PID, write outputs. */
-void pmc_sim_sample(pmc_board *b);
-
-/* Back to power-on state, every register as after the chip's RESET. */
-void pmc_sim_reset(pmc_board *b);
-
-/* Every register and the profile generator's internal state, chip units. */
-typedef struct pmc_sim_registers {
-    int32_t actual_position;   /* counts */
-    int32_t desired_position;  /* counts (integer part of the profile position) */
-    int64_t profile_position;  /* counts x 2^16 */
-    int32_t desired_velocity;  /* counts/sample x 2^16 */
-    int32_t actual_velocity;   /* counts/sample (last difference) */
-    int32_t target_velocity;   /* counts/sample x 2^16 */
-    int32_t acceleration;      /* counts/sample^2 x 2^16 */
-    int32_t target_position;   /* counts */
-    int32_t position_error;    /* counts */
-    int32_t integration_sum;   /* sum of ki e, clamped to +-il (filter units) */
-    int32_t breakpoint;        /* counts */
-    int32_t error_limit;       /* counts, excessive position error threshold */
-    bool stop_on_error;        /* LPES (motor off) rather than LPEI */
-    uint16_t kp, ki, kd, il;   /* filter coefficients, 0..32767 */
-    uint16_t ds;               /* derivative sampling interval, samples 1..256 */
-    int16_t dac;               /* signed DAC word */
-    uint8_t status;
-    uint8_t interrupt_mask;    /* MSKI (not driven: the API polls) */
-    pmc_mode mode;
-    int profile_phase;         /* 0 idle, 1 accelerate, 2 cruise, 3 decelerate */
-    bool servo_on;
-    uint64_t samples;          /* servo samples since reset */
-    /* The rest of the internal state. */
-    int32_t derivative_term;   /* kd (e(n') - e(n'-1)), held between updates */
-    int32_t derivative_error;  /* counts, e at the last derivative sample */
-    bool running;              /* the profile generator moves the set-point */
-    bool stopping;             /* a smooth stop is in progress */
-    bool breakpoint_armed;     /* set, not reached yet */
-    int32_t index_position;    /* counts, latched at the last index pulse after SIP */
-    bool index_armed;          /* SIP given, no index pulse seen since */
-    bool trajectory_loaded;    /* the LTRJ buffer holds a trajectory */
-    pmc_mode loaded_mode;      /* of the buffered trajectory */
-    int32_t loaded_acceleration; /* counts/sample^2 x 2^16 */
-    int32_t loaded_velocity;   /* counts/sample x 2^16, signed in velocity mode */
-    int32_t loaded_position;   /* counts, absolute */
-} pmc_sim_registers;
-
-/* Fills *r with the registers of one axis (PMC_E_AXIS for no such axis). */
-int pmc_sim_read_registers(const pmc_board *b, int axis, pmc_sim_registers *r);
-
-/* --- glue to the plant and the robot type (simulation only) ---------------- */
-
-struct sim_plant;
-struct sim_pmc_def;
-
-/* The encoder history the glue keeps for one axis (start zeroed). */
-typedef struct pmc_encoder_track {
-    int steps;          /* physics steps seen, up to 2 */
-    double time[2];     /* s, plant time of the last two steps seen, newest first */
-    int32_t count[2];   /* ticks at those steps */
-} pmc_encoder_track;
-
-/* One robot of a plant as seen by a board: axis i is the plant's axis i. */
-typedef struct pmc_plant_link {
-    struct sim_plant *plant;
-    int robot;          /* index of the robot in the plant */
-    double time;        /* s, instant of the servo sample being taken, set by
-                           the scheduler before pmc_sim_sample(); 0 (default)
-                           reads the encoders as of the last physics step */
-    pmc_encoder_track track[PMC_AXES]; /* kept by the glue */
-} pmc_plant_link;
-
-/*
- * The io of a board wired to one robot: read_encoder is sim_plant_encoder()
- * and write_output sim_plant_set_output(); a board axis the plant lacks
- * reads 0 and drives nothing. The link must outlive the board.
- * A real shaft keeps turning between the plant's physics steps: when
- * link->time is later than the plant's time, each count is carried on at the
- * speed of the last step (counts between the last two steps over their
- * interval), rounded to a whole tick, so the chip's encoder moves every
- * sample instead of once per physics step.
- */
-pmc_sim_io pmc_sim_plant_io(pmc_plant_link *link);
-
-/* The board of a robot type: its clock and DAC, three axes. */
-pmc_sim_def pmc_sim_def_from_robot(const struct sim_pmc_def *d);
-
-struct sim_robot_type;
-/* The same, with each axis's index pulse once per motor turn (the motor's
-   encoder_ticks). */
-pmc_sim_def pmc_sim_def_from_type(const struct sim_robot_type *t);
-
-/*
- * What the driver's initialisation does with a robot type: loads each of the
- * three axes' PID filter and the excessive position error limit (stop sets
- * LPES instead of LPEI). Stops at the first refused command and returns its
- * code; the commands before it stay done.
- */
-int pmc_sim_configure(pmc_board *b, const struct sim_pmc_def *d, bool stop_on_error);
 
 #endif

@@ -7,7 +7,7 @@
 #include <assert.h>
 #include <math.h>
 
-#include "pmc/pmc_chip.h"
+#include "pmc_chip_priv.h"
 
 #define ONE ((int64_t)1 << 16)
 

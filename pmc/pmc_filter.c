@@ -9,7 +9,7 @@
  * drive the DAC, clamped symmetric to +-2047 (+-127) so that the amplifier
  * sees -1..1.
  */
-#include "pmc/pmc_chip.h"
+#include "pmc_chip_priv.h"
 
 static int64_t clamp(int64_t x, int64_t lo, int64_t hi)
 {

@@ -8,7 +8,7 @@
  * ramp to the target velocity, then the set-point advances at that velocity.
  * All in 16.16 fixed point, as the chip computes.
  */
-#include "pmc/pmc_chip.h"
+#include "pmc_chip_priv.h"
 
 #define ONE ((int64_t)1 << 16)               /* one count, 16.16 */
 #define CIRCLE ((int64_t)1 << 47)            /* 2^31 counts, 16.16 */

@@ -9,7 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "pmc/pmc_chip.h"
+#include "pmc_chip_priv.h"
 
 #define ONE ((int64_t)1 << 16)
 
@@ -80,7 +80,7 @@ pmc_board *pmc_sim_create(const pmc_sim_def *def, const pmc_sim_io *io)
     b->def = *def;
     if (io)
         b->io = *io;
-    b->period = 2048.0 / def->clock_hz;
+    b->period = PMC_SIM_CLOCK_DIVIDER / def->clock_hz;
     b->velocity_scale = 65536.0 * b->period;
     b->acceleration_scale = 65536.0 * b->period * b->period;
     pmc_sim_reset(b);

@@ -5,7 +5,7 @@
  */
 #include <math.h>
 
-#include "pmc/pmc_chip.h"
+#include "pmc_chip_priv.h"
 
 const char *pmc_strerror(int code)
 {

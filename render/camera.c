@@ -3,7 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "render/context.h"
+#include "context_priv.h"
 
 void render_mat_mul(double out[16], const double a[16], const double b[16])
 {
@@ -83,11 +83,11 @@ static int cmp_double(const void *a, const void *b)
 }
 
 /* Whether (x, y) lies inside a polygon (even-odd rule). */
-static bool inside(const sim_polygon *g, double x, double y)
+static bool inside(const world_polygon *g, double x, double y)
 {
     bool in = false;
     for (int i = 0, j = g->n - 1; i < g->n; j = i++) {
-        sim_vec2 a = g->v[i], b = g->v[j];
+        world_vec2 a = g->v[i], b = g->v[j];
         if ((a.y > y) != (b.y > y) && x < a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y))
             in = !in;
     }
@@ -101,18 +101,18 @@ static bool inside(const sim_polygon *g, double x, double y)
  * (from u = 0 when p is under or over it, to u = 1 when the eye is), and
  * inside the prism where its height is in range too.
  */
-static double sight_blocked(const sim_world *w, const double p[3], const double eye[3])
+static double sight_blocked(const world_db *w, const double p[3], const double eye[3])
 {
     double dx = eye[0] - p[0], dy = eye[1] - p[1], dz = eye[2] - p[2];
     double first = 1.0;
     for (int i = 0; i < w->nobstacles; i++) {
-        const sim_obstacle *o = &w->obstacles[i];
+        const world_obstacle *o = &w->obstacles[i];
         double u[CHASE_CROSSINGS];
         int n = 0;
         if (inside(&o->shape, p[0], p[1]))
             u[n++] = 0.0;
         for (int k = 0; k < o->shape.n && n < CHASE_CROSSINGS - 1; k++) {
-            sim_vec2 a = o->shape.v[k], b = o->shape.v[(k + 1) % o->shape.n];
+            world_vec2 a = o->shape.v[k], b = o->shape.v[(k + 1) % o->shape.n];
             double ex = b.x - a.x, ey = b.y - a.y;
             double den = dx * ey - dy * ex;
             if (den == 0.0)
@@ -154,7 +154,7 @@ static double sight_blocked(const sim_world *w, const double p[3], const double 
 static void chase_eye(const render_context *rc, const render_robot_state *r, int robot,
                       double eye[3])
 {
-    const sim_world *w = rc->w;
+    const world_db *w = rc->w;
     double top = w->types[w->robots[robot].type].shape_top;
     double p[3] = {r->x, r->y, top};
     double u = sight_blocked(w, p, eye);
@@ -170,7 +170,7 @@ static void chase_eye(const render_context *rc, const render_robot_state *r, int
 void render_camera_of(const render_context *rc, const render_view *v, const render_frame *f,
                       render_camera *cam)
 {
-    const sim_floor *fl = &rc->w->floor;
+    const world_floor *fl = &rc->w->floor;
     double W = rc->def.width, H = rc->def.height;
     double dx = fl->max.x - fl->min.x, dy = fl->max.y - fl->min.y;
     double cx = 0.5 * (fl->min.x + fl->max.x), cy = 0.5 * (fl->min.y + fl->max.y);

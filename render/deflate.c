@@ -21,7 +21,7 @@
 
 #include <zlib.h>
 
-#include "render/deflate.h"
+#include "deflate_priv.h"
 
 enum {
     MIN_MATCH = 3,

@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "render/render.h"
+#include "render.h"
 
 render_diff_def render_diff_default_def(void)
 {

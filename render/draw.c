@@ -2,7 +2,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "render/context.h"
+#include "context_priv.h"
 
 void render_robot_color(int i, float c[3])
 {
@@ -36,7 +36,7 @@ static void set_lighting(const render_glfn *gl, bool on)
 }
 
 /* Grid lines are long quads: four clip planes keep them on the floor. */
-static void draw_grid(const render_glfn *gl, const render_scene *s, const sim_floor *fl)
+static void draw_grid(const render_glfn *gl, const render_scene *s, const world_floor *fl)
 {
     if (!s->grid.count)
         return;
@@ -74,8 +74,8 @@ static void draw_wheel(const render_glfn *gl, const render_scene *s, double x, d
 static void draw_robot(render_context *rc, int i, const render_robot_state *st, bool plan)
 {
     const render_glfn *gl = &rc->gl->gl;
-    const sim_robot_type *t = &rc->w->types[rc->w->robots[i].type];
-    const sim_chassis_def *ch = &t->chassis;
+    const world_robot_type *t = &rc->w->types[rc->w->robots[i].type];
+    const world_chassis_def *ch = &t->chassis;
     const render_type_geom *g = &rc->scene.types[rc->w->robots[i].type];
     double pose[16];
     render_mat_pose(pose, st->x, st->y, 0.0, st->yaw);
@@ -154,7 +154,7 @@ void render_draw_scene(render_context *rc, const render_job *job)
         render_batch_draw(gl, &rc->scene.outlines);
         gl->Enable(GL_DEPTH_TEST);
     } else {
-        // Obstacles are closed and wound outwards (sim_mesh): their back faces are hidden,
+        // Obstacles are closed and wound outwards (world_mesh): their back faces are hidden,
         // and culling them saves llvmpipe about 0.5 ms a chase frame and the odd edge
         // pixel where a back face showed through.
         gl->Enable(GL_CULL_FACE);

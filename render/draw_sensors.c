@@ -9,7 +9,7 @@
  */
 #include <math.h>
 
-#include "render/context.h"
+#include "context_priv.h"
 
 static const float up[3] = {0.0f, 0.0f, 1.0f};
 
@@ -102,7 +102,7 @@ static void along(const double m[4], double yaw, double pitch, double r, double 
 }
 
 /* Half-angle of the sonar's main lobe: the first null of the piston, sin = 3.8317 / ka. */
-static double sonar_half_angle(const sim_sonar_def *d)
+static double sonar_half_angle(const world_sonar_def *d)
 {
     double c = d->speed_of_sound > 0.0 ? d->speed_of_sound
                                        : 331.3 * sqrt(1.0 + d->temperature / 273.15);
@@ -117,7 +117,7 @@ static double sonar_half_angle(const sim_sonar_def *d)
  * Filling the swept area would be easier on the eye but costs llvmpipe
  * several milliseconds: hundreds of long sliver triangles.
  */
-static void draw_laser(layers *L, const sim_sensor_def *d, const sensors_reading *r)
+static void draw_laser(layers *L, const world_sensor_def *d, const sensors_reading *r)
 {
     const rgba ray = {{230, 40, 40, 60}}, outline = {{230, 40, 40, 170}}, hit = {{255, 30, 30, 255}};
     double prev[3] = {0.0, 0.0, 0.0}, prev_range = NAN;
@@ -146,7 +146,7 @@ static void draw_laser(layers *L, const sim_sensor_def *d, const sensors_reading
  * threshold. A sonar that detected nothing draws nothing; weak and
  * crosstalk echoes are shown in the sensors view only.
  */
-static void draw_sonar(layers *L, const sim_sensor_def *d, const sensors_reading *r, int robot)
+static void draw_sonar(layers *L, const world_sensor_def *d, const sensors_reading *r, int robot)
 {
     const rgba fill = {{60, 140, 230, 50}}, heard = {{120, 200, 255, 255}}, first = {{255, 230, 60, 255}};
     if (!isfinite(r->range))
@@ -175,7 +175,7 @@ static void draw_sonar(layers *L, const sim_sensor_def *d, const sensors_reading
     }
 }
 
-static void draw_ideal(layers *L, const sim_sensor_def *d, const sensors_reading *r)
+static void draw_ideal(layers *L, const world_sensor_def *d, const sensors_reading *r)
 {
     // The ideal sensor keeps its limits in the laser fields (one beam).
     const rgba ray = {{40, 210, 90, 220}}, hit = {{40, 240, 90, 255}}, miss = {{40, 210, 90, 50}};
@@ -191,25 +191,25 @@ static void draw_ideal(layers *L, const sim_sensor_def *d, const sensors_reading
 }
 
 /* True if the outward normal (nx, ny) of a shape edge faces the zone. */
-static bool faces_zone(double nx, double ny, sim_zone z)
+static bool faces_zone(double nx, double ny, world_zone z)
 {
     switch (z) {
-    case SIM_ZONE_FRONT: return nx > fabs(ny);
-    case SIM_ZONE_REAR: return -nx > fabs(ny);
-    case SIM_ZONE_LEFT: return ny > fabs(nx);
-    case SIM_ZONE_RIGHT: return -ny > fabs(nx);
+    case WORLD_ZONE_FRONT: return nx > fabs(ny);
+    case WORLD_ZONE_REAR: return -nx > fabs(ny);
+    case WORLD_ZONE_LEFT: return ny > fabs(nx);
+    case WORLD_ZONE_RIGHT: return -ny > fabs(nx);
     default: return false;
     }
 }
 
 /* A touching bumper: the edges of its zone, thick and red, pushed out by its margin. */
-static void draw_contact(layers *L, const sim_robot_type *t, const render_robot_state *st,
-                         const sim_sensor_def *d)
+static void draw_contact(layers *L, const world_robot_type *t, const render_robot_state *st,
+                         const world_sensor_def *d)
 {
     const rgba red = {{255, 30, 30, 255}};
     double c = cos(st->yaw), s = sin(st->yaw), z = t->shape_top + 0.005;
     for (int k = 0; k < t->shape.n; k++) {
-        const sim_vec2 *a = &t->shape.v[k], *b = &t->shape.v[(k + 1) % t->shape.n];
+        const world_vec2 *a = &t->shape.v[k], *b = &t->shape.v[(k + 1) % t->shape.n];
         double ex = b->x - a->x, ey = b->y - a->y, len = hypot(ex, ey);
         if (len <= 0.0)
             continue;
@@ -219,7 +219,7 @@ static void draw_contact(layers *L, const sim_robot_type *t, const render_robot_
             continue;
         double p[2][3];
         for (int j = 0; j < 2; j++) {
-            const sim_vec2 *v = j ? b : a;
+            const world_vec2 *v = j ? b : a;
             double lx = v->x + mg * nx, ly = v->y + mg * ny;
             p[j][0] = st->x + c * lx - s * ly;
             p[j][1] = st->y + s * lx + c * ly;
@@ -229,7 +229,7 @@ static void draw_contact(layers *L, const sim_robot_type *t, const render_robot_
     }
 }
 
-static void draw_gridline(layers *L, const sim_sensor_def *d, const sensors_reading *r)
+static void draw_gridline(layers *L, const world_sensor_def *d, const sensors_reading *r)
 {
     const rgba lit = {{255, 220, 0, 255}}, off = {{90, 90, 90, 220}};
     double hw = 0.5 * fmax(d->u.gridline.width, 0.02), c = cos(r->mount[3]), s = sin(r->mount[3]);
@@ -243,7 +243,7 @@ static void draw_gridline(layers *L, const sim_sensor_def *d, const sensors_read
     quad(L->marks, q, r->on_line ? lit : off);
 }
 
-static void draw_transponder(layers *L, const sim_sensor_def *d, const sensors_reading *r,
+static void draw_transponder(layers *L, const world_sensor_def *d, const sensors_reading *r,
                              const render_robot_state *st)
 {
     const rgba found = {{0, 230, 230, 255}}, idle = {{0, 160, 160, 110}};
@@ -268,7 +268,7 @@ static void draw_transponder(layers *L, const sim_sensor_def *d, const sensors_r
 void render_sensor_geometry(const render_context *rc, const render_frame *f,
                             const render_camera *cam, render_sensor_geom *g)
 {
-    const sim_world *w = rc->w;
+    const world_db *w = rc->w;
     render_sensor_geom_clear(g);
     layers L = {.tris = &g->tris, .lines = &g->lines, .marks = &g->marks, .cam = cam,
                 .px = fmax(1.5, 2.0 * rc->def.height / 480.0)};
@@ -277,22 +277,22 @@ void render_sensor_geometry(const render_context *rc, const render_frame *f,
         L.upv[k] = cam->mv[4 * k + 1];
     }
     for (int i = 0; i < f->nrobots; i++) {
-        const sim_robot_type *t = &w->types[w->robots[i].type];
+        const world_robot_type *t = &w->types[w->robots[i].type];
         for (int s = 0; s < t->nsensors; s++) {
             const sensors_reading *r = sensors_get(f->sensors, i, s);
-            const sim_sensor_def *d = &t->sensors[s];
+            const world_sensor_def *d = &t->sensors[s];
             if (!r || r->t < 0.0)
                 continue;
             switch (d->kind) {
-            case SIM_SENSOR_LASER: draw_laser(&L, d, r); break;
-            case SIM_SENSOR_SONAR: draw_sonar(&L, d, r, i); break;
-            case SIM_SENSOR_IDEAL: draw_ideal(&L, d, r); break;
-            case SIM_SENSOR_COLLISION:
+            case WORLD_SENSOR_LASER: draw_laser(&L, d, r); break;
+            case WORLD_SENSOR_SONAR: draw_sonar(&L, d, r, i); break;
+            case WORLD_SENSOR_IDEAL: draw_ideal(&L, d, r); break;
+            case WORLD_SENSOR_COLLISION:
                 if (r->contact)
                     draw_contact(&L, t, &f->robots[i], d);
                 break;
-            case SIM_SENSOR_GRIDLINE: draw_gridline(&L, d, r); break;
-            case SIM_SENSOR_TRANSPONDER: draw_transponder(&L, d, r, &f->robots[i]); break;
+            case WORLD_SENSOR_GRIDLINE: draw_gridline(&L, d, r); break;
+            case WORLD_SENSOR_TRANSPONDER: draw_transponder(&L, d, r, &f->robots[i]); break;
             default: break;
             }
         }

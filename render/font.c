@@ -12,7 +12,7 @@
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
-#include "render/context.h"
+#include "context_priv.h"
 
 static pthread_once_t font_once = PTHREAD_ONCE_INIT;
 static FT_Library library;

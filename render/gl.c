@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "render/gl.h"
+#include "gl_priv.h"
 
 /* The context current on this thread, so that switching backends releases the other one. */
 static _Thread_local render_glctx *current;

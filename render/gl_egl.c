@@ -10,7 +10,7 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 
-#include "render/gl.h"
+#include "gl_priv.h"
 
 /*
  * The display is opened once and shared by every context of the process. It

@@ -19,7 +19,7 @@
 
 #include <GL/osmesa.h>
 
-#include "render/gl.h"
+#include "gl_priv.h"
 
 /* The OSMesa calls we make, looked up once per process. */
 typedef struct osmesa_api {

@@ -7,7 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "render/context.h"
+#include "context_priv.h"
 
 enum { MAX_LINES = RENDER_OVERLAY_LINES };
 

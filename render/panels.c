@@ -7,7 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "render/context.h"
+#include "context_priv.h"
 
 typedef struct box {
     double x, y, w, h;
@@ -26,7 +26,7 @@ static void label(cairo_t *cr, double x, double y, double size, const char *s)
 }
 
 /* Forward is up, left is left: the scan as seen from above the robot. */
-static void laser_panel(cairo_t *cr, box b, const sim_sensor_def *d, const sensors_reading *r,
+static void laser_panel(cairo_t *cr, box b, const world_sensor_def *d, const sensors_reading *r,
                         double fs)
 {
     double maxr = d->u.laser.max_range, half = 0.5 * d->u.laser.fov;
@@ -67,10 +67,10 @@ static void laser_panel(cairo_t *cr, box b, const sim_sensor_def *d, const senso
 }
 
 /* Amplitude (dB) against time of flight, with the threshold; labels where there is room. */
-static void sonar_panel(cairo_t *cr, box b, const sim_sensor_def *d, const sensors_reading *r,
+static void sonar_panel(cairo_t *cr, box b, const world_sensor_def *d, const sensors_reading *r,
                         int robot, double fs)
 {
-    const sim_sonar_def *sd = &d->u.sonar;
+    const world_sonar_def *sd = &d->u.sonar;
     double c = sd->speed_of_sound > 0.0 ? sd->speed_of_sound
                                         : 331.3 * sqrt(1.0 + sd->temperature / 273.15);
     double tmax = 2.0 * sd->max_range / c, thr = to_db(r->threshold);
@@ -169,7 +169,7 @@ static void lamp(cairo_t *cr, box b, bool on, const double rgb[3], const char *t
     label(cr, cx + R + 0.5 * fs, cy + 0.3 * fs, 0.8 * fs, text);
 }
 
-static const char *surface_name(const sim_world *w, int obstacle, int robot)
+static const char *surface_name(const world_db *w, int obstacle, int robot)
 {
     if (obstacle >= 0 && obstacle < w->nobstacles)
         return w->obstacles[obstacle].name;
@@ -179,28 +179,28 @@ static const char *surface_name(const sim_world *w, int obstacle, int robot)
 }
 
 /* One line: the detector's state, short enough for a narrow cell. */
-static void detector_panel(cairo_t *cr, box b, const sim_world *w, const sim_sensor_def *d,
+static void detector_panel(cairo_t *cr, box b, const world_db *w, const world_sensor_def *d,
                            const sensors_reading *r, double fs)
 {
     static const double red[3] = {1.0, 0.2, 0.15}, yellow[3] = {1.0, 0.85, 0.0},
                         cyan[3] = {0.0, 0.9, 0.9}, green[3] = {0.2, 0.85, 0.35};
     char s[160];
     switch (d->kind) {
-    case SIM_SENSOR_COLLISION:
+    case WORLD_SENSOR_COLLISION:
         if (r->contact)
             snprintf(s, sizeof s, "touching %s", surface_name(w, r->contact_obstacle, r->contact_robot));
         else
             snprintf(s, sizeof s, "clear");
         lamp(cr, b, r->contact, red, s, fs);
         break;
-    case SIM_SENSOR_GRIDLINE:
+    case WORLD_SENSOR_GRIDLINE:
         if (r->on_line)
             snprintf(s, sizeof s, "line %d/%d at %+.3f m", r->line, r->line_family, r->offset);
         else
             snprintf(s, sizeof s, "no line (%d crossed)", r->crossings);
         lamp(cr, b, r->on_line, yellow, s, fs);
         break;
-    case SIM_SENSOR_TRANSPONDER:
+    case WORLD_SENSOR_TRANSPONDER:
         if (r->found)
             snprintf(s, sizeof s, "id %d at %.2f, %.2f m", r->id, r->rel_x, r->rel_y);
         else
@@ -235,9 +235,9 @@ static int best_columns(int n, double w, double h)
 
 typedef enum group { GROUP_LASER, GROUP_SONAR, GROUP_DETECTOR } group;
 
-static group group_of(sim_sensor_kind k)
+static group group_of(world_sensor_kind k)
 {
-    return k == SIM_SENSOR_LASER ? GROUP_LASER : k == SIM_SENSOR_SONAR ? GROUP_SONAR : GROUP_DETECTOR;
+    return k == WORLD_SENSOR_LASER ? GROUP_LASER : k == WORLD_SENSOR_SONAR ? GROUP_SONAR : GROUP_DETECTOR;
 }
 
 /* Lays n panels out in a grid over area, the k-th in *b. */
@@ -252,7 +252,7 @@ static box grid_cell(box area, int n, int k, double gap)
  * Where each panel goes: lasers in a square column on the left, sonars in a
  * grid beside them, detectors (one line each) in a strip along the bottom.
  */
-static void layout(const sim_robot_type *t, box area, double fs, double gap, box *cells)
+static void layout(const world_robot_type *t, box area, double fs, double gap, box *cells)
 {
     int n[3] = {0, 0, 0};
     for (int i = 0; i < t->nsensors; i++)
@@ -294,8 +294,8 @@ int render_panels(render_context *rc, const render_view *v, const render_frame *
     cairo_font_face_t *face = render_font(err, errlen);
     if (!face)
         return -1;
-    const sim_world *w = rc->w;
-    const sim_robot_type *t = &w->types[w->robots[v->robot].type];
+    const world_db *w = rc->w;
+    const world_robot_type *t = &w->types[w->robots[v->robot].type];
     double fs = rc->font_size, W = rc->def.width, H = rc->def.height;
     box *cells = calloc((size_t)(t->nsensors ? t->nsensors : 1), sizeof *cells);
     if (!cells) {
@@ -317,7 +317,7 @@ int render_panels(render_context *rc, const render_view *v, const render_frame *
     }
     layout(t, (box){gap, top, W - gap, H - top}, fs, gap, cells);
     for (int i = 0; i < t->nsensors; i++) {
-        const sim_sensor_def *d = &t->sensors[i];
+        const world_sensor_def *d = &t->sensors[i];
         box b = cells[i];
         bool detector = group_of(d->kind) == GROUP_DETECTOR;
         cairo_set_source_rgb(cr, 0.15, 0.16, 0.19);
@@ -331,7 +331,7 @@ int render_panels(render_context *rc, const render_view *v, const render_frame *
         if (detector || b.w < 16.0 * fs)
             snprintf(s, sizeof s, "%s", d->name);
         else
-            snprintf(s, sizeof s, "%s (%s)", d->name, sim_sensor_kind_name(d->kind));
+            snprintf(s, sizeof s, "%s (%s)", d->name, world_sensor_kind_name(d->kind));
         cairo_set_source_rgb(cr, 0.85, 0.9, 1.0);
         // A detector's name sits on its line, left of the lamp; the others get a title.
         label(cr, b.x + 0.4 * fs, detector ? b.y + 0.5 * b.h + 0.3 * fs : b.y + 1.1 * fs,
@@ -343,9 +343,9 @@ int render_panels(render_context *rc, const render_view *v, const render_frame *
         if (!r || r->t < 0.0) {
             cairo_set_source_rgba(cr, 1.0, 1.0, 1.0, 0.6);
             label(cr, in.x + 0.5 * fs, in.y + 0.5 * in.h, 0.8 * fs, "no reading");
-        } else if (d->kind == SIM_SENSOR_LASER) {
+        } else if (d->kind == WORLD_SENSOR_LASER) {
             laser_panel(cr, in, d, r, fs);
-        } else if (d->kind == SIM_SENSOR_SONAR) {
+        } else if (d->kind == WORLD_SENSOR_SONAR) {
             sonar_panel(cr, in, d, r, v->robot, fs);
         } else {
             detector_panel(cr, in, w, d, r, fs);

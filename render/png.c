@@ -13,8 +13,8 @@
 #include <png.h>
 #include <zlib.h>
 
-#include "render/deflate.h"
-#include "render/render.h"
+#include "deflate_priv.h"
+#include "render.h"
 
 render_png_def render_png_default_def(void)
 {

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "render/context.h"
+#include "context_priv.h"
 
 int render_image_alloc(render_image *im, int w, int h, char *err, size_t errlen)
 {
@@ -70,7 +70,7 @@ render_def render_default_def(void)
     return (render_def){.width = 640, .height = 480, .gl = RENDER_GL_OSMESA, .font_size = 0.0};
 }
 
-render_view render_default_view(const sim_world *w, render_view_kind kind)
+render_view render_default_view(const world_db *w, render_view_kind kind)
 {
     render_view v = {
         .kind = kind,
@@ -87,7 +87,7 @@ render_view render_default_view(const sim_world *w, render_view_kind kind)
     };
     if (w) {
         // From beyond the south-west corner, up at 60 % of the floor's larger side.
-        const sim_floor *f = &w->floor;
+        const world_floor *f = &w->floor;
         double d = fmax(f->max.x - f->min.x, f->max.y - f->min.y);
         v.eye[0] = f->min.x - 0.15 * d;
         v.eye[1] = f->min.y - 0.15 * d;
@@ -99,7 +99,7 @@ render_view render_default_view(const sim_world *w, render_view_kind kind)
     return v;
 }
 
-render_robot_state render_robot_state_at_rest(const sim_world *w, int i)
+render_robot_state render_robot_state_at_rest(const world_db *w, int i)
 {
     assert(i >= 0 && i < w->nrobots);
     render_robot_state s = {0};
@@ -109,7 +109,7 @@ render_robot_state render_robot_state_at_rest(const sim_world *w, int i)
     return s;
 }
 
-render_context *render_create(const sim_world *w, const render_def *def, char *err,
+render_context *render_create(const world_db *w, const render_def *def, char *err,
                               size_t errlen)
 {
     if (def->width < 16 || def->width > 8192 || def->height < 16 || def->height > 8192) {

@@ -20,8 +20,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "sensors/sensors.h"
-#include "sim/world.h"
+#include "sensors.h"
+#include "world.h"
 
 /* --- images ---------------------------------------------------------------- */
 
@@ -170,7 +170,7 @@ typedef struct render_context render_context;
  * transponders, obstacles, robot shapes and wheels). The world must outlive
  * the context. NULL with a message on failure (backend missing, bad size).
  */
-render_context *render_create(const sim_world *w, const render_def *def, char *err,
+render_context *render_create(const world_db *w, const render_def *def, char *err,
                               size_t errlen);
 
 /* Frees the context, its GL objects and its GL context. Safe on NULL. */
@@ -178,7 +178,7 @@ void render_destroy(render_context *rc);
 
 /* --- what one frame shows -------------------------------------------------- */
 
-/* Wheel order of render_robot_state.wheel_angle (the plant's SIM_WHEEL_* order). */
+/* Wheel order of render_robot_state.wheel_angle (the plant's PLANT_WHEEL_* order). */
 enum { RENDER_WHEEL_RL = 0, RENDER_WHEEL_RR, RENDER_WHEEL_FL, RENDER_WHEEL_FR, RENDER_WHEELS };
 
 /* The state of one robot in a frame (filled by the simulation layer). */
@@ -192,7 +192,7 @@ typedef struct render_robot_state {
 } render_robot_state;
 
 /* The state of robot i at its world placement, at rest. */
-render_robot_state render_robot_state_at_rest(const sim_world *w, int i);
+render_robot_state render_robot_state_at_rest(const world_db *w, int i);
 
 /* Everything that changes from frame to frame. */
 typedef struct render_frame {
@@ -235,7 +235,7 @@ typedef struct render_view {
 } render_view;
 
 /* The defaults of a view; w (may be NULL) places the fixed camera over its floor. */
-render_view render_default_view(const sim_world *w, render_view_kind kind);
+render_view render_default_view(const world_db *w, render_view_kind kind);
 
 /*
  * Draws one view of a frame into out (an image of the context's size).

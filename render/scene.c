@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "render/scene.h"
+#include "gl_scene_priv.h"
 
 void render_vbuf_push(render_vbuf *b, float x, float y, float z, const float n[3],
                       const unsigned char c[4])
@@ -103,7 +103,7 @@ unsigned char render_srgb(double c)
     return (unsigned char)lrint(255.0 * s);
 }
 
-void render_material_rgba(const sim_world *w, int material, double factor, unsigned char c[4])
+void render_material_rgba(const world_db *w, int material, double factor, unsigned char c[4])
 {
     static const float grey[3] = {0.5f, 0.5f, 0.5f};
     const float *col = material >= 0 && material < w->nmaterials ? w->materials[material].color
@@ -124,12 +124,12 @@ static void push_quad(render_vbuf *b, const double q[4][2], double z, const unsi
 }
 
 /* The up-facing caps of a polygon, laid on the floor (regions). */
-static int push_polygon(render_vbuf *b, const sim_polygon *poly, const unsigned char c[4],
+static int push_polygon(render_vbuf *b, const world_polygon *poly, const unsigned char c[4],
                         char *err, size_t errlen)
 {
-    sim_mesh m = {0};
-    if (sim_mesh_add_prism(&m, poly->v, poly->n, 0.0, 1.0, 0, err, errlen)) {
-        sim_mesh_free(&m);
+    world_mesh m = {0};
+    if (world_mesh_add_prism(&m, poly->v, poly->n, 0.0, 1.0, 0, err, errlen)) {
+        world_mesh_free(&m);
         return -1;
     }
     for (int t = 0; t < m.ntris; t++) {
@@ -140,15 +140,15 @@ static int push_polygon(render_vbuf *b, const sim_polygon *poly, const unsigned 
             render_vbuf_push(b, p[0], p[1], 0.0f, up, c);
         }
     }
-    sim_mesh_free(&m);
+    world_mesh_free(&m);
     return 0;
 }
 
 /* Floor, regions, grid and transponders. */
-static int build_floor(render_scene *s, const render_glfn *gl, const sim_world *w, char *err,
+static int build_floor(render_scene *s, const render_glfn *gl, const world_db *w, char *err,
                        size_t errlen)
 {
-    const sim_floor *f = &w->floor;
+    const world_floor *f = &w->floor;
     unsigned char c[4];
     render_vbuf b = {0};
     render_material_rgba(w, f->material, 1.0, c);
@@ -168,7 +168,7 @@ static int build_floor(render_scene *s, const render_glfn *gl, const sim_world *
     if (upload(gl, &b, GL_TRIANGLES, true, &s->regions, err, errlen))
         return -1;
 
-    const sim_grid *g = &f->grid;
+    const world_grid *g = &f->grid;
     static const unsigned char paint[4] = {235, 235, 220, 255};
     if (g->enabled && g->spacing > 0.0) {
         for (int fam = 0; fam < 2; fam++) {
@@ -206,7 +206,7 @@ static int build_floor(render_scene *s, const render_glfn *gl, const sim_world *
     static const unsigned char amber[4] = {240, 170, 30, 255}, dark[4] = {90, 60, 10, 255};
     enum { SEG = 20 };
     for (int i = 0; i < f->ntransponders; i++) {
-        const sim_transponder *t = &f->transponders[i];
+        const world_transponder *t = &f->transponders[i];
         for (int ring = 0; ring < 2; ring++) {
             double r = ring ? 0.03 : 0.1;
             for (int k = 0; k < SEG; k++) {
@@ -222,17 +222,17 @@ static int build_floor(render_scene *s, const render_glfn *gl, const sim_world *
 }
 
 /* Obstacles: the lit mesh, the height-shaded caps and the outlines. */
-static int build_obstacles(render_scene *s, const render_glfn *gl, const sim_world *w,
+static int build_obstacles(render_scene *s, const render_glfn *gl, const world_db *w,
                            char *err, size_t errlen)
 {
-    sim_mesh m = {0};
-    if (sim_mesh_world(w, &m, err, errlen)) {
-        sim_mesh_free(&m);
+    world_mesh m = {0};
+    if (world_mesh_world(w, &m, err, errlen)) {
+        world_mesh_free(&m);
         return -1;
     }
     render_vbuf lit = {0}, caps = {0}, lines = {0};
     for (int t = 0; t < m.ntris; t++) {
-        const sim_obstacle *o = &w->obstacles[m.owner[t]];
+        const world_obstacle *o = &w->obstacles[m.owner[t]];
         const float *n = &m.normal[3 * t];
         unsigned char c[4];
         render_material_rgba(w, o->material, 1.0, c);
@@ -249,12 +249,12 @@ static int build_obstacles(render_scene *s, const render_glfn *gl, const sim_wor
             render_vbuf_push(&caps, p[0], p[1], p[2], n, c);
         }
     }
-    sim_mesh_free(&m);
+    world_mesh_free(&m);
     static const unsigned char edge[4] = {30, 30, 30, 255};
     for (int i = 0; i < w->nobstacles; i++) {
-        const sim_obstacle *o = &w->obstacles[i];
+        const world_obstacle *o = &w->obstacles[i];
         for (int k = 0; k < o->shape.n; k++) {
-            const sim_vec2 *a = &o->shape.v[k], *b = &o->shape.v[(k + 1) % o->shape.n];
+            const world_vec2 *a = &o->shape.v[k], *b = &o->shape.v[(k + 1) % o->shape.n];
             render_vbuf_push(&lines, (float)a->x, (float)a->y, (float)o->z_top, up, edge);
             render_vbuf_push(&lines, (float)b->x, (float)b->y, (float)o->z_top, up, edge);
         }
@@ -269,14 +269,14 @@ static int build_obstacles(render_scene *s, const render_glfn *gl, const sim_wor
 }
 
 /* A robot type's chassis prism, outline and heading arrow, in the robot frame. */
-static int build_type(render_type_geom *g, const render_glfn *gl, const sim_robot_type *t,
+static int build_type(render_type_geom *g, const render_glfn *gl, const world_robot_type *t,
                       char *err, size_t errlen)
 {
     static const unsigned char white[4] = {255, 255, 255, 255};
-    sim_mesh m = {0};
-    if (sim_mesh_add_prism(&m, t->shape.v, t->shape.n, t->shape_bottom, t->shape_top, 0, err,
+    world_mesh m = {0};
+    if (world_mesh_add_prism(&m, t->shape.v, t->shape.n, t->shape_bottom, t->shape_top, 0, err,
                            errlen)) {
-        sim_mesh_free(&m);
+        world_mesh_free(&m);
         return -1;
     }
     render_vbuf b = {0};
@@ -285,13 +285,13 @@ static int build_type(render_type_geom *g, const render_glfn *gl, const sim_robo
             const float *p = &m.xyz[3 * m.tri[3 * i + k]];
             render_vbuf_push(&b, p[0], p[1], p[2], &m.normal[3 * i], white);
         }
-    sim_mesh_free(&m);
+    world_mesh_free(&m);
     if (upload(gl, &b, GL_TRIANGLES, false, &g->chassis, err, errlen))
         return -1;
     double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
     float top = (float)t->shape_top + 0.002f;
     for (int k = 0; k < t->shape.n; k++) {
-        const sim_vec2 *a = &t->shape.v[k], *c = &t->shape.v[(k + 1) % t->shape.n];
+        const world_vec2 *a = &t->shape.v[k], *c = &t->shape.v[(k + 1) % t->shape.n];
         render_vbuf_push(&b, (float)a->x, (float)a->y, top, up, white);
         render_vbuf_push(&b, (float)c->x, (float)c->y, top, up, white);
         xmin = fmin(xmin, a->x);
@@ -340,7 +340,7 @@ static int build_wheel(render_scene *s, const render_glfn *gl, char *err, size_t
     return upload(gl, &b, GL_TRIANGLES, true, &s->wheel, err, errlen);
 }
 
-int render_scene_build(render_scene *s, const render_glfn *gl, const sim_world *w, char *err,
+int render_scene_build(render_scene *s, const render_glfn *gl, const world_db *w, char *err,
                        size_t errlen)
 {
     memset(s, 0, sizeof *s);

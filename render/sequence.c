@@ -24,7 +24,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "render/context.h"
+#include "context_priv.h"
 
 typedef struct frame {
     bool gl;            /* job is to be drawn; otherwise im already holds the pixels */

@@ -1,4 +1,6 @@
 # ASSIM: the Embree sensor scene and every sensor model.
-file(GLOB MARIE_SENSORS_SOURCES CONFIGURE_DEPENDS *.c)
-add_library(marie_sensors STATIC ${MARIE_SENSORS_SOURCES})
-target_link_libraries(marie_sensors PUBLIC marie_world PRIVATE embree PkgConfig::JANSSON)
+marie_add_library(sensors
+  SOURCES contact.c floor.c json.c range.c scene.c schedule.c
+          sonar.c sonar_image.c sonar_physics.c sonar_trace.c
+  PUBLIC_LAYERS world
+  PRIVATE embree PkgConfig::JANSSON ${MATH_LIBRARY})

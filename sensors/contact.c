@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sensors/sensors_priv.h"
+#include "sensors_priv.h"
 
 /*
  * m: a zone stops this far short of the diagonals, so that a wall flush with
@@ -22,11 +22,11 @@
 #define ZONE_INSET 1e-3
 
 /* The two linear forms whose signs select a zone: A = x hy - y hx, B = x hy + y hx. */
-static void zone_forms(sim_zone z, double sa[2])
+static void zone_forms(world_zone z, double sa[2])
 {
-    static const double sign[SIM_ZONES][2] = {
-        [SIM_ZONE_FRONT] = {1, 1}, [SIM_ZONE_REAR] = {-1, -1},
-        [SIM_ZONE_LEFT] = {-1, 1}, [SIM_ZONE_RIGHT] = {1, -1}};
+    static const double sign[WORLD_ZONES][2] = {
+        [WORLD_ZONE_FRONT] = {1, 1}, [WORLD_ZONE_REAR] = {-1, -1},
+        [WORLD_ZONE_LEFT] = {-1, 1}, [WORLD_ZONE_RIGHT] = {1, -1}};
     sa[0] = sign[z][0];
     sa[1] = sign[z][1];
 }
@@ -36,7 +36,7 @@ typedef struct zone_frame {
     double cx, cy, hx, hy;
 } zone_frame;
 
-static zone_frame frame_of(const sim_robot_type *t)
+static zone_frame frame_of(const world_robot_type *t)
 {
     double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
     for (int i = 0; i < t->shape.n; i++) {
@@ -55,7 +55,7 @@ static double form(const zone_frame *f, const double sa[2], int k, double x, dou
     return sa[k] * (k == 0 ? dx * f->hy - dy * f->hx : dx * f->hy + dy * f->hx);
 }
 
-static bool in_zone(const zone_frame *f, sim_zone z, double x, double y)
+static bool in_zone(const zone_frame *f, world_zone z, double x, double y)
 {
     double sa[2];
     zone_forms(z, sa);
@@ -64,9 +64,9 @@ static bool in_zone(const zone_frame *f, sim_zone z, double x, double y)
 
 int sensors_contact_init(sensors_sim *ss, sensors_state *st, char *err, size_t errlen)
 {
-    const sim_collision_def *c = &st->def->u.collision;
-    const sim_robot_type *t = st->type;
-    if ((int)c->zone < 0 || c->zone >= SIM_ZONES || !isfinite(c->margin) ||
+    const world_collision_def *c = &st->def->u.collision;
+    const world_robot_type *t = st->type;
+    if ((int)c->zone < 0 || c->zone >= WORLD_ZONES || !isfinite(c->margin) ||
         !(c->margin >= 0.0) || t->shape.n < 3) {
         snprintf(err, errlen, "robot '%s' sensor '%s': %s", ss->w->robots[st->robot].name,
                  st->def->name,
@@ -86,7 +86,7 @@ int sensors_contact_init(sensors_sim *ss, sensors_state *st, char *err, size_t e
     /* Clip each outline edge to the zone's two half planes, set back by ZONE_INSET. */
     double inset = ZONE_INSET * hypot(f.hx, f.hy);
     for (int i = 0; i < t->shape.n; i++) {
-        sim_vec2 a = t->shape.v[i], b = t->shape.v[(i + 1) % t->shape.n];
+        world_vec2 a = t->shape.v[i], b = t->shape.v[(i + 1) % t->shape.n];
         double t0 = 0.0, t1 = 1.0;
         for (int k = 0; k < 2 && t0 <= t1; k++) {
             double fa = form(&f, sa, k, a.x, a.y) - inset;
@@ -141,36 +141,36 @@ static double segment_segment(const double s[4], double px, double py, double qx
  * How far the polygon q[0..n) (robot frame) is from the zone: 0 if it
  * overlaps the robot inside the zone, else the distance to the zone's edges.
  */
-static double zone_distance(const sensors_state *st, const zone_frame *f, const sim_vec2 *q,
+static double zone_distance(const sensors_state *st, const zone_frame *f, const world_vec2 *q,
                             int n)
 {
-    const sim_polygon *shape = &st->type->shape;
+    const world_polygon *shape = &st->type->shape;
     double d = INFINITY;
     for (int s = 0; s < st->nseg; s++) {
         const double *g = st->seg[s];
         for (int i = 0; i < n; i++) {
-            const sim_vec2 a = q[i], b = q[(i + 1) % n];
+            const world_vec2 a = q[i], b = q[(i + 1) % n];
             d = fmin(d, segment_segment(g, a.x, a.y, b.x, b.y));
         }
         /* The zone's edge buried inside the other shape. */
-        if (sim_polygon_contains(q, n, 0.5 * (g[0] + g[2]), 0.5 * (g[1] + g[3])))
+        if (world_polygon_contains(q, n, 0.5 * (g[0] + g[2]), 0.5 * (g[1] + g[3])))
             return 0.0;
     }
     /* The other shape (a post) wholly inside the robot, in this zone. */
     for (int i = 0; i < n; i++)
-        if (sim_polygon_contains(shape->v, shape->n, q[i].x, q[i].y) &&
+        if (world_polygon_contains(shape->v, shape->n, q[i].x, q[i].y) &&
             in_zone(f, st->def->u.collision.zone, q[i].x, q[i].y))
             return 0.0;
     return d;
 }
 
 /* Polygon v[0..n) from the world into the frame of pose p; out has room for n. */
-static void to_frame(const double *p, const sim_vec2 *v, int n, sim_vec2 *out)
+static void to_frame(const double *p, const world_vec2 *v, int n, world_vec2 *out)
 {
     double c = cos(p[2]), s = sin(p[2]);
     for (int i = 0; i < n; i++) {
         double x = v[i].x - p[0], y = v[i].y - p[1];
-        out[i] = (sim_vec2){c * x + s * y, -s * x + c * y};
+        out[i] = (world_vec2){c * x + s * y, -s * x + c * y};
     }
 }
 
@@ -188,8 +188,8 @@ static bool box_beyond(const double b[4], double x, double y, double r)
 
 void sensors_contact_sample(sensors_sim *ss, sensors_state *st)
 {
-    const sim_world *w = ss->w;
-    const sim_robot_type *t = st->type;
+    const world_db *w = ss->w;
+    const world_robot_type *t = st->type;
     const double *pose = sensors_scene_pose(ss->scene, st->robot);
     double reach = st->def->u.collision.margin + SENSORS_CONTACT_TOL;
     zone_frame f = frame_of(t);
@@ -198,11 +198,11 @@ void sensors_contact_sample(sensors_sim *ss, sensors_state *st)
     double c = cos(pose[2]), s = sin(pose[2]);
     double wcx = pose[0] + c * f.cx - s * f.cy, wcy = pose[1] + s * f.cx + c * f.cy;
 
-    sim_vec2 *q = ss->poly;
+    world_vec2 *q = ss->poly;
     double best = INFINITY;
     int best_obstacle = -1, best_robot = -1;
     for (int i = 0; i < w->nobstacles; i++) {
-        const sim_obstacle *o = &w->obstacles[i];
+        const world_obstacle *o = &w->obstacles[i];
         if (!(o->z_bottom < t->shape_top && o->z_top > t->shape_bottom))
             continue;
         /* Most obstacles are far: their bounding box says so before any edge is tried. */
@@ -213,9 +213,9 @@ void sensors_contact_sample(sensors_sim *ss, sensors_state *st)
             near = hypot(o->shape.v[k].x - wcx, o->shape.v[k].y - wcy) <= radius;
         /* Far vertices can still hide a near edge: test the edges too. */
         for (int k = 0; k < o->shape.n && !near; k++) {
-            const sim_vec2 a = o->shape.v[k], b = o->shape.v[(k + 1) % o->shape.n];
+            const world_vec2 a = o->shape.v[k], b = o->shape.v[(k + 1) % o->shape.n];
             near = point_segment(wcx, wcy, a.x, a.y, b.x, b.y) <= radius ||
-                   sim_polygon_contains(o->shape.v, o->shape.n, wcx, wcy);
+                   world_polygon_contains(o->shape.v, o->shape.n, wcx, wcy);
         }
         if (!near)
             continue;
@@ -227,7 +227,7 @@ void sensors_contact_sample(sensors_sim *ss, sensors_state *st)
         }
     }
     for (int r = 0; r < w->nrobots; r++) {
-        const sim_robot_type *ot = &w->types[w->robots[r].type];
+        const world_robot_type *ot = &w->types[w->robots[r].type];
         if (r == st->robot || ot->shape.n < 3 ||
             !(ot->shape_bottom < t->shape_top && ot->shape_top > t->shape_bottom))
             continue;
@@ -235,8 +235,8 @@ void sensors_contact_sample(sensors_sim *ss, sensors_state *st)
         const double *op = sensors_scene_pose(ss->scene, r);
         double oc = cos(op[2]), os = sin(op[2]);
         for (int k = 0; k < ot->shape.n; k++) {
-            sim_vec2 v = ot->shape.v[k];
-            q[k] = (sim_vec2){op[0] + oc * v.x - os * v.y, op[1] + os * v.x + oc * v.y};
+            world_vec2 v = ot->shape.v[k];
+            q[k] = (world_vec2){op[0] + oc * v.x - os * v.y, op[1] + os * v.x + oc * v.y};
         }
         to_frame(pose, q, ot->shape.n, q);
         double d = zone_distance(st, &f, q, ot->shape.n);

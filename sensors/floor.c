@@ -9,7 +9,7 @@
  */
 #include <math.h>
 
-#include "sensors/sensors_priv.h"
+#include "sensors_priv.h"
 
 /* Lines met by the detector's centre between two positions: coordinates in spacings. */
 static int lines_crossed(double from, double to)
@@ -26,7 +26,7 @@ static int lines_crossed(double from, double to)
 
 void sensors_gridline_sample(sensors_sim *ss, sensors_state *st)
 {
-    const sim_grid *g = &ss->w->floor.grid;
+    const world_grid *g = &ss->w->floor.grid;
     const double *m = st->r.mount;
     sensors_reading *r = &st->r;
     r->on_line = false;
@@ -73,7 +73,7 @@ void sensors_gridline_sample(sensors_sim *ss, sensors_state *st)
 
 void sensors_transponder_sample(sensors_sim *ss, sensors_state *st)
 {
-    const sim_floor *fl = &ss->w->floor;
+    const world_floor *fl = &ss->w->floor;
     const double *m = st->r.mount;
     double r2 = st->def->u.transponder.radius * st->def->u.transponder.radius;
     int best = -1;

@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sensors/sensors_priv.h"
+#include "sensors_priv.h"
 
 /* An output buffer that remembers when it overflowed. */
 typedef struct jbuf {
@@ -210,11 +210,11 @@ static const char *laser_angles(const sensors_sim *ss, const sensors_reading *r,
     return st->angles_json;
 }
 
-static const char *const zone_names[SIM_ZONES] = {"front", "rear", "left", "right"};
+static const char *const zone_names[WORLD_ZONES] = {"front", "rear", "left", "right"};
 
 static void put_echoes(jbuf *b, const sensors_sim *ss, const sensors_reading *r)
 {
-    const sim_world *w = ss->w;
+    const world_db *w = ss->w;
     put_lit(b, ",\"echoes\":[");
     for (int i = 0; i < r->nechoes; i++) {
         const sensors_echo *e = &r->echoes[i];
@@ -227,7 +227,7 @@ static void put_echoes(jbuf *b, const sensors_sim *ss, const sensors_reading *r)
         put_lit(b, ",\"amplitude\":");
         put_num(b, e->amplitude);
         bool tx_ok = e->tx_robot >= 0 && e->tx_robot < w->nrobots;
-        const sim_robot_type *tt = tx_ok ? &w->types[w->robots[e->tx_robot].type] : NULL;
+        const world_robot_type *tt = tx_ok ? &w->types[w->robots[e->tx_robot].type] : NULL;
         put_lit(b, ",\"tx_robot\":");
         if (tx_ok)
             put_str(b, w->robots[e->tx_robot].name);
@@ -254,15 +254,15 @@ int sensors_reading_json(const sensors_sim *ss, const sensors_reading *r, bool e
 {
     if (!buf || len == 0)
         return -1;
-    const sim_world *w = ss->w;
+    const world_db *w = ss->w;
     jbuf b = {buf, 0, len, false};
-    const sim_robot_type *t = &w->types[w->robots[r->robot].type];
+    const world_robot_type *t = &w->types[w->robots[r->robot].type];
     put_lit(&b, "{\"robot\":");
     put_str(&b, w->robots[r->robot].name);
     put_lit(&b, ",\"sensor\":");
     put_str(&b, t->sensors[r->sensor].name);
     put_lit(&b, ",\"type\":");
-    put_str(&b, sim_sensor_kind_name(r->kind));
+    put_str(&b, world_sensor_kind_name(r->kind));
     put_lit(&b, ",\"t\":");
     put_num(&b, r->t);
     put_lit(&b, ",\"mount\":{\"x\":");
@@ -275,11 +275,11 @@ int sensors_reading_json(const sensors_sim *ss, const sensors_reading *r, bool e
     put_num(&b, r->mount[3]);
     put_lit(&b, "}");
     switch (r->kind) {
-    case SIM_SENSOR_IDEAL:
+    case WORLD_SENSOR_IDEAL:
         put_lit(&b, ",\"range\":");
         put_num(&b, r->range);
         break;
-    case SIM_SENSOR_LASER: {
+    case WORLD_SENSOR_LASER: {
         put_array(&b, "ranges", r->ranges, r->nbeams);
         put_array(&b, "intensities", r->intensities, r->nbeams);
         size_t alen;
@@ -290,7 +290,7 @@ int sensors_reading_json(const sensors_sim *ss, const sensors_reading *r, bool e
             put_array(&b, "angles", r->angles, r->nbeams);
         break;
     }
-    case SIM_SENSOR_SONAR:
+    case WORLD_SENSOR_SONAR:
         put_lit(&b, ",\"range\":");
         put_num(&b, r->range);
         put_lit(&b, ",\"threshold\":");
@@ -300,9 +300,9 @@ int sensors_reading_json(const sensors_sim *ss, const sensors_reading *r, bool e
         if (echoes)
             put_echoes(&b, ss, r);
         break;
-    case SIM_SENSOR_COLLISION: {
+    case WORLD_SENSOR_COLLISION: {
         int z = (int)t->sensors[r->sensor].u.collision.zone;
-        const char *zone = z >= 0 && z < SIM_ZONES ? zone_names[z] : "unknown";
+        const char *zone = z >= 0 && z < WORLD_ZONES ? zone_names[z] : "unknown";
         put_lit(&b, ",\"zone\":\"");
         put_raw(&b, zone, strlen(zone));
         if (r->contact)
@@ -320,7 +320,7 @@ int sensors_reading_json(const sensors_sim *ss, const sensors_reading *r, bool e
             put_lit(&b, "null");
         break;
     }
-    case SIM_SENSOR_GRIDLINE:
+    case WORLD_SENSOR_GRIDLINE:
         if (r->on_line) {
             put_lit(&b, ",\"on_line\":true,\"line\":");
             put_int(&b, r->line);
@@ -334,7 +334,7 @@ int sensors_reading_json(const sensors_sim *ss, const sensors_reading *r, bool e
         put_lit(&b, ",\"crossings\":");
         put_int(&b, r->crossings);
         break;
-    case SIM_SENSOR_TRANSPONDER:
+    case WORLD_SENSOR_TRANSPONDER:
         if (r->found) {
             put_lit(&b, ",\"found\":true,\"id\":");
             put_int(&b, r->id);

@@ -12,20 +12,20 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "sensors/rng.h"
-#include "sensors/sensors_priv.h"
+#include "rng_priv.h"
+#include "sensors_priv.h"
 
 /* Distance below which the return model stops growing, m (a surface at the lens). */
 #define NEAREST_RETURN 1e-3
 
 int sensors_range_init(sensors_sim *ss, sensors_state *st, char *err, size_t errlen)
 {
-    const sim_laser_def *l = &st->def->u.laser;
+    const world_laser_def *l = &st->def->u.laser;
     const char *why = NULL;
     if (!isfinite(l->min_range) || !isfinite(l->max_range) || !(l->min_range >= 0.0) ||
         !(l->max_range > l->min_range))
         why = "its ranges must be finite with 0 <= min_range < max_range";
-    else if (st->def->kind == SIM_SENSOR_LASER &&
+    else if (st->def->kind == WORLD_SENSOR_LASER &&
              (l->beams < 1 || !isfinite(l->fov) || !(l->fov >= 0.0) ||
               !(l->fov <= 2.0 * M_PI) || !isfinite(l->range_noise) ||
               !(l->range_noise >= 0.0) || !isfinite(l->intensity_threshold) ||
@@ -37,7 +37,7 @@ int sensors_range_init(sensors_sim *ss, sensors_state *st, char *err, size_t err
                  st->def->name, why);
         return -1;
     }
-    if (st->def->kind == SIM_SENSOR_IDEAL)
+    if (st->def->kind == WORLD_SENSOR_IDEAL)
         return 0;
     int n = l->beams;
     st->r.nbeams = n;
@@ -69,7 +69,7 @@ int sensors_range_init(sensors_sim *ss, sensors_state *st, char *err, size_t err
 }
 
 /* Light reflectivity of a material index (a surface without one reflects fully). */
-static double reflectivity(const sim_world *w, int material)
+static double reflectivity(const world_db *w, int material)
 {
     return material >= 0 && material < w->nmaterials ? w->materials[material].light_reflectivity
                                                      : 1.0;
@@ -78,7 +78,7 @@ static double reflectivity(const sim_world *w, int material)
 /* The ideal sensor: the exact distance along the mount's axis. */
 static void sample_ideal(sensors_sim *ss, sensors_state *st)
 {
-    const sim_laser_def *l = &st->def->u.laser;
+    const world_laser_def *l = &st->def->u.laser;
     const double *m = st->r.mount;
     double cp = cos(st->def->pitch);
     double org[3] = {m[0], m[1], m[2]};
@@ -90,7 +90,7 @@ static void sample_ideal(sensors_sim *ss, sensors_state *st)
 
 static void sample_laser(sensors_sim *ss, sensors_state *st)
 {
-    const sim_laser_def *l = &st->def->u.laser;
+    const world_laser_def *l = &st->def->u.laser;
     const double *m = st->r.mount;
     int n = l->beams;
     double cp = cos(st->def->pitch), sp = sin(st->def->pitch);
@@ -132,7 +132,7 @@ static void sample_laser(sensors_sim *ss, sensors_state *st)
 
 void sensors_range_sample(sensors_sim *ss, sensors_state *st)
 {
-    if (st->def->kind == SIM_SENSOR_IDEAL)
+    if (st->def->kind == WORLD_SENSOR_IDEAL)
         sample_ideal(ss, st);
     else
         sample_laser(ss, st);

@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sensors/scene_priv.h"
+#include "scene_priv.h"
 
 /* The world instance answers to mask bit 0; robot i (i < 31) to bit i + 1. */
 #define WORLD_MASK 1u
@@ -60,7 +60,7 @@ static void skip_own_robot(const struct RTCFilterFunctionNArguments *args)
 }
 
 /* Double-precision planes of every triangle of m. */
-static sensors_plane *mesh_planes(const sim_mesh *m)
+static sensors_plane *mesh_planes(const world_mesh *m)
 {
     sensors_plane *pl = malloc(sizeof *pl * (size_t)(m->ntris > 0 ? m->ntris : 1));
     if (!pl)
@@ -156,9 +156,9 @@ static RTCGeometry add_instance(sensors_scene *s, RTCScene child, unsigned id,
 }
 
 /* The surface of robots: the world's material "robot", else the first one. */
-static int find_robot_material(const sim_world *w)
+static int find_robot_material(const world_db *w)
 {
-    int m = sim_world_find_material(w, "robot");
+    int m = world_find_material(w, "robot");
     return m >= 0 ? m : (w->nmaterials > 0 ? 0 : -1);
 }
 
@@ -167,7 +167,12 @@ static bool pose_ok(double x, double y, double yaw)
     return isfinite(x) && isfinite(y) && isfinite(yaw);
 }
 
-sensors_scene *sensors_scene_create(const sim_world *w, char *err, size_t errlen)
+const char *sensors_embree_version(void)
+{
+    return RTC_VERSION_STRING;
+}
+
+sensors_scene *sensors_scene_create(const world_db *w, char *err, size_t errlen)
 {
     sensors_scene *s = calloc(1, sizeof *s);
     if (!s) {
@@ -196,7 +201,7 @@ sensors_scene *sensors_scene_create(const sim_world *w, char *err, size_t errlen
         sensors_scene_destroy(s);
         return NULL;
     }
-    sim_floor_region_boxes(w, s->region_box);
+    world_floor_region_boxes(w, s->region_box);
     /* One thread: builds and hits then never depend on the machine. */
     s->device = rtcNewDevice("threads=1");
     if (!s->device) {
@@ -216,7 +221,7 @@ sensors_scene *sensors_scene_create(const sim_world *w, char *err, size_t errlen
     rtcSetSceneBuildQuality(s->top, RTC_BUILD_QUALITY_LOW);
 
     char why[512] = "";
-    if (sim_mesh_world(w, &s->world.mesh, why, sizeof why) ||
+    if (world_mesh_world(w, &s->world.mesh, why, sizeof why) ||
         shape_build(s, &s->world, why, sizeof why)) {
         snprintf(err, errlen, "sensor scene: %s", why);
         sensors_scene_destroy(s);
@@ -235,8 +240,8 @@ sensors_scene *sensors_scene_create(const sim_world *w, char *err, size_t errlen
         s->world_geom = 0;
     }
     for (int i = 0; i < w->ntypes; i++) {
-        const sim_robot_type *t = &w->types[i];
-        if (sim_mesh_add_prism(&s->types[i].mesh, t->shape.v, t->shape.n, t->shape_bottom,
+        const world_robot_type *t = &w->types[i];
+        if (world_mesh_add_prism(&s->types[i].mesh, t->shape.v, t->shape.n, t->shape_bottom,
                                t->shape_top, i, why, sizeof why) ||
             shape_build(s, &s->types[i], why, sizeof why)) {
             snprintf(err, errlen, "sensor scene: robot type '%s' shape: %s", t->name, why);
@@ -246,7 +251,7 @@ sensors_scene *sensors_scene_create(const sim_world *w, char *err, size_t errlen
     }
     int material = find_robot_material(w);
     for (int r = 0; r < w->nrobots; r++) {
-        const sim_robot *rb = &w->robots[r];
+        const world_robot *rb = &w->robots[r];
         if (rb->type < 0 || rb->type >= w->ntypes || !pose_ok(rb->x, rb->y, rb->yaw)) {
             snprintf(err, errlen, "sensor scene: robot '%s' has %s", rb->name,
                      pose_ok(rb->x, rb->y, rb->yaw) ? "no valid type" : "a non-finite pose");
@@ -289,12 +294,12 @@ void sensors_scene_destroy(sensors_scene *s)
         rtcReleaseScene(s->top);
     if (s->world.scene)
         rtcReleaseScene(s->world.scene);
-    sim_mesh_free(&s->world.mesh);
+    world_mesh_free(&s->world.mesh);
     free(s->world.plane);
     for (int i = 0; s->types && i < s->w->ntypes; i++) {
         if (s->types[i].scene)
             rtcReleaseScene(s->types[i].scene);
-        sim_mesh_free(&s->types[i].mesh);
+        world_mesh_free(&s->types[i].mesh);
         free(s->types[i].plane);
     }
     if (s->device)
@@ -389,7 +394,7 @@ static void floor_hit(const sensors_scene *s, const double org[3], const double 
     hit->n[0] = hit->n[1] = 0.0;
     hit->n[2] = 1.0;
     hit->obstacle = hit->robot = -1;
-    hit->material = sim_floor_material_boxed(s->w, (const double(*)[4])s->region_box,
+    hit->material = world_floor_material_boxed(s->w, (const double(*)[4])s->region_box,
                                              hit->p[0], hit->p[1]);
 }
 

@@ -9,7 +9,7 @@
 
 #include <embree3/rtcore.h>
 
-#include "sensors/sensors.h"
+#include "sensors.h"
 
 /* Robots beyond this count share no mask bit: an intersection filter skips them. */
 #define SENSORS_MASK_ROBOTS 31
@@ -22,13 +22,13 @@ typedef struct sensors_plane {
 
 /* The geometry of one mesh as Embree and the hit refinement see it. */
 typedef struct sensors_shape {
-    sim_mesh mesh;         /* triangles, owner = obstacle index (world) */
+    world_mesh mesh;         /* triangles, owner = obstacle index (world) */
     sensors_plane *plane;  /* mesh.ntris planes */
     RTCScene scene;        /* child scene holding the mesh, NULL when empty */
 } sensors_shape;
 
 struct sensors_scene {
-    const sim_world *w;
+    const world_db *w;
     RTCDevice device;
     RTCScene top;              /* instances only: the world once, every robot */
     sensors_shape world;       /* every obstacle */

@@ -14,7 +14,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "sim/world.h"
+#include "world.h"
 
 #define SENSORS_MAX_PATH 8 /* surfaces remembered on one echo's path */
 
@@ -22,8 +22,11 @@
 
 typedef struct sensors_scene sensors_scene;
 
+/* The version of Embree the sensors were built with, e.g. "3.13.5". */
+const char *sensors_embree_version(void);
+
 /* Builds the scene of a world, robots at their world poses. NULL + err on failure. */
-sensors_scene *sensors_scene_create(const sim_world *w, char *err, size_t errlen);
+sensors_scene *sensors_scene_create(const world_db *w, char *err, size_t errlen);
 void sensors_scene_destroy(sensors_scene *s);
 
 /* Moves a robot's shape; takes effect at the next sensors_scene_commit(). */
@@ -78,7 +81,7 @@ typedef struct sensors_echo {
 
 /* The latest reading of one sensor. Arrays are owned by the sensor state. */
 typedef struct sensors_reading {
-    sim_sensor_kind kind;
+    world_sensor_kind kind;
     int robot, sensor;   /* indices into the world's robots and the type's sensors */
     double t;            /* s, simulation time of the sample; < 0 before the first */
     double mount[4];     /* world pose of the sensor: x, y, z (m), yaw (rad) */
@@ -89,7 +92,7 @@ typedef struct sensors_reading {
     /* laser: per beam; ranges[i] is NAN for no return */
     int nbeams;
     double *ranges;      /* m */
-    double *intensities; /* relative (see sim_laser_def), 0 for no return */
+    double *intensities; /* relative (see world_laser_def), 0 for no return */
     double *angles;      /* rad, relative to the mount yaw */
 
     /* sonar: the whole echo train, in order of arrival */
@@ -124,7 +127,7 @@ typedef struct sensors_sim sensors_sim;
  * streams seeded from seed (each sensor its own stream). The scene is used,
  * not owned.
  */
-sensors_sim *sensors_sim_create(const sim_world *w, sensors_scene *scene,
+sensors_sim *sensors_sim_create(const world_db *w, sensors_scene *scene,
                                 uint64_t seed, char *err, size_t errlen);
 void sensors_sim_destroy(sensors_sim *ss);
 
@@ -157,7 +160,7 @@ int sensors_reading_json(const sensors_sim *ss, const sensors_reading *r,
 
 /* One transducer taking part in a ping. */
 typedef struct sensors_sonar_tx {
-    const sim_sonar_def *def;
+    const world_sonar_def *def;
     double pos[3];   /* m, world */
     double yaw;      /* rad, world heading of the axis */
     double pitch;    /* rad */
@@ -216,18 +219,18 @@ void sensors_sonar_fire(const sensors_scene *s, const sensors_sonar_tx *tx,
 
 /* Speed of sound of a transducer's air, m/s: speed_of_sound if > 0, else
    331.3 sqrt(1 + T / 273.15) from the temperature T in degrees C. */
-double sensors_sonar_speed(const sim_sonar_def *d);
+double sensors_sonar_speed(const world_sonar_def *d);
 
 /* Air absorption, dB/m: absorption if >= 0, else ISO 9613-1 at the
    transducer's frequency, temperature and humidity, at 101.325 kPa. */
-double sensors_sonar_absorption(const sim_sonar_def *d);
+double sensors_sonar_absorption(const world_sonar_def *d);
 
 /* One-way pressure directivity of the piston transducer at theta (rad) off
    its axis: 2 J1(ka sin theta) / (ka sin theta), signed, 1 on the axis,
    0 behind the face (theta > pi / 2). */
-double sensors_sonar_directivity(const sim_sonar_def *d, double theta);
+double sensors_sonar_directivity(const world_sonar_def *d, double theta);
 
 /* Checks a sonar def; 0, or -1 with what is wrong in err. */
-int sensors_sonar_check(const sim_sonar_def *d, char *err, size_t errlen);
+int sensors_sonar_check(const world_sonar_def *d, char *err, size_t errlen);
 
 #endif

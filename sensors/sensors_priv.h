@@ -7,8 +7,8 @@
 
 #include <stdint.h>
 
-#include "sensors/scene_priv.h"
-#include "sensors/sensors.h"
+#include "scene_priv.h"
+#include "sensors.h"
 
 #define SENSORS_SONAR_MAX_ECHOES 32 /* echoes kept per sonar reading */
 #define SENSORS_CONTACT_TOL 1e-6    /* m: a bumper closes at this distance */
@@ -16,8 +16,8 @@
 
 /* One sensor of one robot. */
 typedef struct sensors_state {
-    const sim_sensor_def *def;
-    const sim_robot_type *type;
+    const world_sensor_def *def;
+    const world_robot_type *type;
     int robot, sensor;
     uint64_t rng;          /* its own noise stream */
     double slot;           /* fraction of the period its samples are offset by */
@@ -41,12 +41,12 @@ typedef struct sensors_state {
 } sensors_state;
 
 struct sensors_sim {
-    const sim_world *w;
+    const world_db *w;
     sensors_scene *scene;
     int n;                  /* sensors in all */
     sensors_state *st;      /* robot-major, in the order of each type's sensors */
     int *first;             /* per robot: index of its first sensor in st */
-    bool (*plant_contact)[SIM_ZONES]; /* per robot: bumpers the plant reports */
+    bool (*plant_contact)[WORLD_ZONES]; /* per robot: bumpers the plant reports */
     int sonar_groups;       /* firing groups: 1 + the highest group number */
     /* The earliest st[].next, kept up to date whenever a schedule moves: the
        clock asks for it at every instant, far more often than sensors sample. */
@@ -61,7 +61,7 @@ struct sensors_sim {
     sensors_sonar_tx *tx;   /* the sonars of one firing, with ... */
     uint64_t **sonar_rng;   /* ... their noise streams ... */
     sensors_reading **sonar_out; /* ... and their readings */
-    sim_vec2 *poly;         /* room for the largest obstacle or robot outline */
+    world_vec2 *poly;         /* room for the largest obstacle or robot outline */
     double (*obstacle_box)[4]; /* per obstacle: xmin, ymin, xmax, ymax of its outline (m) */
 };
 

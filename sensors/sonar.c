@@ -15,8 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sensors/rng.h"
-#include "sensors/sonar_model.h"
+#include "rng_priv.h"
+#include "sonar_priv.h"
 
 static int by_time(const void *pa, const void *pb)
 {
@@ -277,7 +277,7 @@ static void receive(sonar_work *w, int irx, uint64_t *rng, sensors_reading *out,
                     int max_echoes)
 {
     const sonar_xdcr *xr = &w->x[irx];
-    const sim_sonar_def *d = xr->tx->def;
+    const world_sonar_def *d = xr->tx->def;
     /* The threshold of this ping: one draw, always, so that streams stay in step. */
     double thr_db = xr->thr_db + d->threshold_noise * sensors_rng_gauss(rng);
     double thr = pow(10.0, thr_db / 20.0);

@@ -14,7 +14,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "sensors/sonar_model.h"
+#include "sonar_priv.h"
 
 static void mirror(const sonar_plane *p, const double a[3], double out[3])
 {

@@ -6,9 +6,9 @@
 #include <math.h>
 #include <stdio.h>
 
-#include "sensors/sonar_model.h"
+#include "sonar_priv.h"
 
-double sensors_sonar_speed(const sim_sonar_def *d)
+double sensors_sonar_speed(const world_sonar_def *d)
 {
     if (d->speed_of_sound > 0.0)
         return d->speed_of_sound;
@@ -16,7 +16,7 @@ double sensors_sonar_speed(const sim_sonar_def *d)
     return 331.3 * sqrt(1.0 + d->temperature / 273.15);
 }
 
-double sensors_sonar_absorption(const sim_sonar_def *d)
+double sensors_sonar_absorption(const world_sonar_def *d)
 {
     if (d->absorption >= 0.0)
         return d->absorption;
@@ -66,7 +66,7 @@ double sensors_sonar_piston(double ka, double cth)
     return jinc(ka * sth);
 }
 
-double sensors_sonar_directivity(const sim_sonar_def *d, double theta)
+double sensors_sonar_directivity(const world_sonar_def *d, double theta)
 {
     double k = 2.0 * M_PI * d->frequency / sensors_sonar_speed(d);
     return sensors_sonar_piston(k * d->radius, cos(theta));
@@ -79,7 +79,7 @@ static int bad(char *err, size_t errlen, const char *what)
     return -1;
 }
 
-int sensors_sonar_check(const sim_sonar_def *d, char *err, size_t errlen)
+int sensors_sonar_check(const world_sonar_def *d, char *err, size_t errlen)
 {
     if (!(isfinite(d->frequency) && d->frequency > 0.0))
         return bad(err, errlen, "frequency must be a positive number of Hz");
@@ -117,7 +117,7 @@ static bool finite3(const double v[3])
 
 /* True if a and b make the same air and the same transducer (all that
    sensors_sonar_resolve works out besides the frame). */
-static bool same_physics(const sim_sonar_def *a, const sim_sonar_def *b)
+static bool same_physics(const world_sonar_def *a, const world_sonar_def *b)
 {
     return a == b ||
            (a->frequency == b->frequency && a->radius == b->radius &&
@@ -133,7 +133,7 @@ bool sensors_sonar_resolve(const sensors_sonar_tx *tx, const sonar_xdcr *like, s
     if (!tx->def || sensors_sonar_check(tx->def, why, sizeof why) || !finite3(tx->pos) ||
         !isfinite(tx->yaw) || !isfinite(tx->pitch))
         return false;
-    const sim_sonar_def *d = tx->def;
+    const world_sonar_def *d = tx->def;
     x->tx = tx;
     double cy = cos(tx->yaw), sy = sin(tx->yaw), cp = cos(tx->pitch), sp = sin(tx->pitch);
     x->axis[0] = cp * cy;

@@ -11,7 +11,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "sensors/sonar_model.h"
+#include "sonar_priv.h"
 
 void sensors_sonar_record(sonar_work *w, const double org[3], const double dir[3],
                           double tmax, int ignore, int kind, int itx, bool found, double len)
@@ -108,7 +108,7 @@ static double lo_hi(double v, double lo, double hi)
 static bool make_boxes(sonar_work *w)
 {
     const sensors_scene *sc = w->scene;
-    const sim_world *wd = sc->w;
+    const world_db *wd = sc->w;
     size_t cap = (size_t)(wd->nobstacles + sc->nrobots) + 1;
     w->box = sensors_sonar_alloc(w, sizeof *w->box * cap);
     w->box_robot = sensors_sonar_alloc(w, sizeof *w->box_robot * cap);
@@ -116,7 +116,7 @@ static bool make_boxes(sonar_work *w)
         return false;
     int k = 0;
     for (int i = 0; i < wd->nobstacles; i++) {
-        const sim_obstacle *o = &wd->obstacles[i];
+        const world_obstacle *o = &wd->obstacles[i];
         double *b = w->box[k];
         b[0] = b[1] = INFINITY;
         b[3] = b[4] = -INFINITY;
@@ -134,7 +134,7 @@ static bool make_boxes(sonar_work *w)
     for (int r = 0; r < sc->nrobots; r++) {
         if (!sc->inst[r])
             continue;
-        const sim_robot_type *t = &wd->types[wd->robots[r].type];
+        const world_robot_type *t = &wd->types[wd->robots[r].type];
         double rho2 = 0.0;
         for (int j = 0; j < t->shape.n; j++) {
             double q = t->shape.v[j].x * t->shape.v[j].x + t->shape.v[j].y * t->shape.v[j].y;

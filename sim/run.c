@@ -3,7 +3,6 @@
  * writes: log.csv, events.csv, sensors.jsonl, frames/, video.mp4, path.png,
  * summary.json (docs/scenario.md describes every column and key).
  */
-#include <embree3/rtcore.h>
 #include <errno.h>
 #include <jansson.h>
 #include <libfyaml.h>
@@ -19,8 +18,8 @@
 
 #include <cairo.h>
 
-#include "render/render.h"
-#include "sim/sim_internal.h"
+#include "render.h"
+#include "sim_priv.h"
 
 #define NS 1000000000LL
 
@@ -64,10 +63,10 @@ static void on_log(sim_instance *s, void *ctx)
     double t = (double)s->t / NS;
     for (int i = 0; i < s->nrobots; i++) {
         sim_robot_rt *r = &s->robots[i];
-        sim_robot_state st;
+        plant_robot_state st;
         vcart_pose est, ref;
         vcart_state vs;
-        sim_plant_state(s->plant, i, &st);
+        plant_state(s->plant, i, &st);
         vcart_estimate(r->vc, &est);
         vcart_reference(r->vc, &ref);
         vcart_get_state(r->vc, &vs);
@@ -101,7 +100,7 @@ static void on_log(sim_instance *s, void *ctx)
             num[0] = ',';
             fwrite(num, 1, 1 + (size_t)sim_format_fixed(num + 1, sizeof num - 1, five[k], 5), f);
         }
-        for (int z = 0; z < SIM_ZONES; z++)
+        for (int z = 0; z < WORLD_ZONES; z++)
             fputs(st.bumper[z] ? ",1" : ",0", f);
         fprintf(f, ",%u\n", vs.exceptions);
     }
@@ -116,7 +115,7 @@ static void on_sensors(sim_instance *s, void *ctx)
         return;
     double t = (double)s->t / NS;
     for (int i = 0; i < s->nrobots; i++) {
-        const sim_robot_type *ty = &s->w->types[s->w->robots[i].type];
+        const world_robot_type *ty = &s->w->types[s->w->robots[i].type];
         for (int k = 0; k < ty->nsensors; k++) {
             const sensors_reading *rd = sensors_get(s->sensors, i, k);
             if (!o->sensor_on[o->sensor_base[i] + k] || rd->t != t)
@@ -145,9 +144,9 @@ static void on_frame(sim_instance *s, void *ctx)
 {
     run_out *o = ctx;
     for (int i = 0; i < s->nrobots; i++) {
-        sim_robot_state st;
+        plant_robot_state st;
         vcart_state vs;
-        sim_plant_state(s->plant, i, &st);
+        plant_state(s->plant, i, &st);
         vcart_get_state(s->robots[i].vc, &vs);
         render_robot_state *rs = &o->rstate[i];
         rs->x = st.x;
@@ -192,7 +191,7 @@ static int open_frames(run_out *o, const sim_instance *s, char *err, size_t errl
     }
     o->view = render_default_view(s->w, kind);
     if (sc->frames.robot[0])
-        o->view.robot = sim_world_find_robot(s->w, sc->frames.robot);
+        o->view.robot = world_find_robot(s->w, sc->frames.robot);
     if (kind == RENDER_VIEW_FIXED && (sc->frames.eye[0] || sc->frames.eye[1] || sc->frames.eye[2])) {
         memcpy(o->view.eye, sc->frames.eye, sizeof o->view.eye);
         memcpy(o->view.target, sc->frames.target, sizeof o->view.target);
@@ -275,9 +274,9 @@ static int write_summary(const sim_instance *s, const run_out *o, double wall, c
 
     json_t *robots = json_array();
     for (int i = 0; s->plant && i < s->nrobots; i++) {
-        sim_robot_state st;
+        plant_robot_state st;
         vcart_pose est;
-        sim_plant_state(s->plant, i, &st);
+        plant_state(s->plant, i, &st);
         vcart_estimate(s->robots[i].vc, &est);
         json_t *r = json_object();
         json_object_set_new(r, "name", json_string(s->w->robots[i].name));
@@ -300,7 +299,7 @@ static int write_summary(const sim_instance *s, const run_out *o, double wall, c
     json_t *lib = json_object();
     json_object_set_new(lib, "marie", json_string(MARIE_VERSION));
     json_object_set_new(lib, "ode", json_string(MARIE_ODE_VERSION));
-    json_object_set_new(lib, "embree", json_string(RTC_VERSION_STRING));
+    json_object_set_new(lib, "embree", json_string(sensors_embree_version()));
     json_object_set_new(lib, "libpng", json_string(png_libpng_ver));
     json_object_set_new(lib, "cairo", json_string(cairo_version_string()));
     json_object_set_new(lib, "jansson", json_string(jansson_version_str()));
@@ -370,10 +369,10 @@ static int setup_outputs(run_out *o, sim_instance *s, char *err, size_t errlen)
             return 3;
         }
         for (int i = 0; i < s->nrobots; i++) {
-            const sim_robot_type *t = &s->w->types[s->w->robots[i].type];
+            const world_robot_type *t = &s->w->types[s->w->robots[i].type];
             for (int k = 0; k < t->nsensors; k++) {
                 bool on = s->sc->nsensor_filter == 0;
-                char name[2 * SIM_NAME_MAX + 1];
+                char name[2 * WORLD_NAME_MAX + 1];
                 snprintf(name, sizeof name, "%s/%s", s->w->robots[i].name, t->sensors[k].name);
                 for (int f = 0; f < s->sc->nsensor_filter; f++)
                     on |= !strcmp(name, s->sc->sensor_filter[f]);
@@ -455,7 +454,7 @@ static void write_plot(sim_instance *s, run_out *o)
     free(cmd);
 }
 
-int sim_run(const sim_scenario *sc, const sim_world *w, const sim_run_def *def,
+int sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def *def,
             sim_run_result *res, char *err, size_t errlen)
 {
     memset(res, 0, sizeof *res);

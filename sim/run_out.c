@@ -7,7 +7,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "sim/run_internal.h"
+#include "run_priv.h"
 
 int sim_path_push(sim_path_series *s, double x, double y)
 {

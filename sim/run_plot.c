@@ -8,7 +8,7 @@
 
 #include <cairo.h>
 
-#include "sim/run_internal.h"
+#include "run_priv.h"
 
 /* Pixels: the image, the plot's margins, and the legend's column at the right
    (outside the plot, so that it never hides a path or an obstacle). */
@@ -57,11 +57,11 @@ static void draw_series(cairo_t *cr, const plot_frame *f, const sim_path_series 
     cairo_stroke(cr);
 }
 
-static void draw_world(cairo_t *cr, const plot_frame *f, const sim_world *w)
+static void draw_world(cairo_t *cr, const plot_frame *f, const world_db *w)
 {
     double px, py;
     for (int r = 0; r < w->floor.nregions; r++) {
-        const sim_polygon *p = &w->floor.regions[r].shape;
+        const world_polygon *p = &w->floor.regions[r].shape;
         const float *c = w->materials[w->floor.regions[r].material].color;
         for (int i = 0; i < p->n; i++) {
             to_px(f, p->v[i].x, p->v[i].y, &px, &py);
@@ -72,7 +72,7 @@ static void draw_world(cairo_t *cr, const plot_frame *f, const sim_world *w)
         cairo_fill(cr);
     }
     for (int o = 0; o < w->nobstacles; o++) {
-        const sim_polygon *p = &w->obstacles[o].shape;
+        const world_polygon *p = &w->obstacles[o].shape;
         for (int i = 0; i < p->n; i++) {
             to_px(f, p->v[i].x, p->v[i].y, &px, &py);
             (i ? cairo_line_to : cairo_move_to)(cr, px, py);
@@ -86,7 +86,7 @@ static void draw_world(cairo_t *cr, const plot_frame *f, const sim_world *w)
     }
 }
 
-static void draw_axes(cairo_t *cr, const plot_frame *f, const sim_world *w)
+static void draw_axes(cairo_t *cr, const plot_frame *f, const world_db *w)
 {
     double xmin = w->floor.min.x, xmax = w->floor.max.x;
     double ymin = w->floor.min.y, ymax = w->floor.max.y;
@@ -186,7 +186,7 @@ static void plot_style(cairo_t *cr, int kind)
         cairo_set_dash(cr, NULL, 0, 0);
 }
 
-int sim_plot_paths(const char *png_path, const sim_world *w, int nrobots,
+int sim_plot_paths(const char *png_path, const world_db *w, int nrobots,
                    const char *const *names, const sim_path_series *truth,
                    const sim_path_series *est, const sim_path_series *cmd,
                    char *err, size_t errlen)

@@ -8,8 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim/sim.h"
-#include "sim/world_yaml.h"
+#include "sim.h"
+#include "yaml_doc.h"
 
 #define DEG (M_PI / 180.0)
 
@@ -18,7 +18,7 @@ static int resolve_path(const char *base, const char *rel, char *out, size_t len
 {
     if (rel[0] == '/')
         return snprintf(out, len, "%s", rel) >= (int)len ? -1 : 0;
-    char tmp[SIM_PATH_MAX];
+    char tmp[WORLD_PATH_MAX];
     snprintf(tmp, sizeof tmp, "%s", base);
     const char *dir = dirname(tmp);
     return snprintf(out, len, "%s/%s", dir, rel) >= (int)len ? -1 : 0;
@@ -44,7 +44,7 @@ typedef struct override_field {
     double scale;    /* file unit -> SI */
 } override_field;
 
-#define OV(name, lo, hi, scale) {#name, offsetof(sim_plant_override, name), lo, hi, scale}
+#define OV(name, lo, hi, scale) {#name, offsetof(plant_override, name), lo, hi, scale}
 static const override_field override_fields[] = {
     OV(rear_left_wheel_radius, 0.01, 1.0, 1), OV(rear_right_wheel_radius, 0.01, 1.0, 1),
     OV(front_wheel_radius, 0.01, 1.0, 1), OV(wheelbase, 0.05, 10, 1),
@@ -58,7 +58,7 @@ static const override_field override_fields[] = {
 };
 #define NOVERRIDES (sizeof override_fields / sizeof override_fields[0])
 
-static int parse_plant(yaml_doc *c, yaml_node *m, sim_plant_override *ov)
+static int parse_plant(yaml_doc *c, yaml_node *m, plant_override *ov)
 {
     if (yaml_expect_map(c, m, "plant"))
         return -1;
@@ -196,7 +196,7 @@ static int parse_robot(yaml_doc *c, yaml_node *key, yaml_node *m, sim_robot_scri
     r->line = key->line;
     r->col = key->col;
     r->robot = -1;
-    r->plant = sim_plant_override_none();
+    r->plant = plant_override_none();
     if (yaml_expect_map(c, m, r->name) || yaml_check_keys(c, m, "a robot's scenario", keys))
         return -1;
     yaml_node *n;
@@ -314,7 +314,7 @@ static int parse_root(yaml_doc *c, yaml_node *root, sim_scenario *sc)
     if (yaml_expect_map(c, root, "the scenario") || yaml_check_keys(c, root, "the scenario", keys))
         return -1;
     yaml_node *n;
-    char rel[SIM_PATH_MAX];
+    char rel[WORLD_PATH_MAX];
     if (!(n = yaml_get(root, "world")))
         return yaml_error(c, root, "missing 'world' (path of the world file)");
     if (yaml_string(c, n, "world", rel, sizeof rel))
@@ -395,31 +395,31 @@ int sim_scenario_load(const char *path, sim_scenario *out, char *err, size_t err
     return 0;
 }
 
-int sim_scenario_bind(sim_scenario *sc, const sim_world *w, char *err, size_t errlen)
+int sim_scenario_bind(sim_scenario *sc, const world_db *w, char *err, size_t errlen)
 {
     for (int i = 0; i < sc->nrobots; i++) {
         sim_robot_script *r = &sc->robots[i];
-        r->robot = sim_world_find_robot(w, r->name);
+        r->robot = world_find_robot(w, r->name);
         if (r->robot < 0) {
             snprintf(err, errlen, "%s:%d:%d: robot '%s' is not in the world %s", sc->path,
                      r->line, r->col, r->name, sc->world);
             return -1;
         }
     }
-    if (sc->frames.robot[0] && sim_world_find_robot(w, sc->frames.robot) < 0) {
+    if (sc->frames.robot[0] && world_find_robot(w, sc->frames.robot) < 0) {
         snprintf(err, errlen, "%s:%d:%d: frames: robot '%s' is not in the world %s", sc->path,
                  sc->frames.robot_at[0], sc->frames.robot_at[1], sc->frames.robot, sc->world);
         return -1;
     }
     for (int i = 0; i < sc->nsensor_filter; i++) {
-        char robot[2 * SIM_NAME_MAX];
+        char robot[2 * WORLD_NAME_MAX];
         snprintf(robot, sizeof robot, "%s", sc->sensor_filter[i]);
         char *slash = strchr(robot, '/');
         *slash = '\0';
-        int r = sim_world_find_robot(w, robot);
+        int r = world_find_robot(w, robot);
         bool found = false;
         if (r >= 0) {
-            const sim_robot_type *t = &w->types[w->robots[r].type];
+            const world_robot_type *t = &w->types[w->robots[r].type];
             for (int s = 0; s < t->nsensors; s++)
                 found |= !strcmp(t->sensors[s].name, slash + 1);
         }

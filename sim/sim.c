@@ -16,12 +16,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "pmc/pmc.h"
-#include "render/render.h"
-#include "sensors/sensors.h"
-#include "sim/run_internal.h"
-#include "sim/sim_internal.h"
-#include "vcart/vcart.h"
+#include "pmc.h"
+#include "render.h"
+#include "sensors.h"
+#include "run_priv.h"
+#include "sim_priv.h"
+#include "vcart.h"
 
 #define NS 1000000000LL
 
@@ -150,16 +150,16 @@ static void drain_events(sim_instance *s, sim_robot_rt *r)
 static int create_robot(sim_instance *s, int i, char *err, size_t errlen)
 {
     sim_robot_rt *r = &s->robots[i];
-    const sim_robot *rb = &s->w->robots[i];
-    const sim_robot_type *t = &s->w->types[rb->type];
+    const world_robot *rb = &s->w->robots[i];
+    const world_robot_type *t = &s->w->types[rb->type];
     r->index = i;
     for (int k = 0; k < s->sc->nrobots; k++)
         if (s->sc->robots[k].robot == i)
             r->script = &s->sc->robots[k];
 
-    pmc_sim_def pd = pmc_sim_def_from_type(t);
-    r->link = (pmc_plant_link){.plant = s->plant, .robot = i};
-    pmc_sim_io io = pmc_sim_plant_io(&r->link);
+    pmc_sim_def pd = sim_pmc_def_from_type(t);
+    r->link = (sim_pmc_link){.plant = s->plant, .robot = i};
+    pmc_sim_io io = sim_pmc_plant_io(&r->link);
     if (pmc_sim_check_def(&pd, err, errlen))
         return -1;
     if (!(r->pmc = pmc_sim_create(&pd, &io))) {
@@ -167,7 +167,7 @@ static int create_robot(sim_instance *s, int i, char *err, size_t errlen)
         return -1;
     }
     vcart_def vd;
-    vcart_def_from_robot_type(&vd, t);
+    sim_vcart_def_from_type(&vd, t);
     if (!(r->vc = vcart_create(&vd, r->pmc, err, errlen)))
         return -1;
     vcart_set_pose(r->vc, rb->x, rb->y, rb->yaw);
@@ -178,7 +178,7 @@ static int create_robot(sim_instance *s, int i, char *err, size_t errlen)
     return 0;
 }
 
-int sim_instance_create(sim_instance *s, const sim_scenario *sc, const sim_world *w,
+int sim_instance_create(sim_instance *s, const sim_scenario *sc, const world_db *w,
                         char *err, size_t errlen)
 {
     memset(s, 0, sizeof *s);
@@ -187,19 +187,19 @@ int sim_instance_create(sim_instance *s, const sim_scenario *sc, const sim_world
     s->end = llround(sc->duration * 1e9);
     s->dt = period_ns(sc->physics_rate);
 
-    sim_plant_override *ov = calloc((size_t)(w->nrobots ? w->nrobots : 1), sizeof *ov);
+    plant_override *ov = calloc((size_t)(w->nrobots ? w->nrobots : 1), sizeof *ov);
     if (!ov) {
         snprintf(err, errlen, "out of memory");
         return -1;
     }
     for (int i = 0; i < w->nrobots; i++)
-        ov[i] = sim_plant_override_none();
+        ov[i] = plant_override_none();
     for (int k = 0; k < sc->nrobots; k++)
         ov[sc->robots[k].robot] = sc->robots[k].plant;
-    sim_plant_def pdef = sim_plant_default_def();
+    plant_def pdef = plant_default_def();
     pdef.dt = (double)s->dt / NS;
     pdef.overrides = ov;
-    s->plant = sim_plant_create(w, &pdef, err, errlen);
+    s->plant = plant_create(w, &pdef, err, errlen);
     free(ov);
     if (!s->plant)
         return -1;
@@ -237,7 +237,7 @@ void sim_instance_destroy(sim_instance *s)
     if (s->scene)
         sensors_scene_destroy(s->scene);
     if (s->plant)
-        sim_plant_destroy(s->plant);
+        plant_destroy(s->plant);
     memset(s, 0, sizeof *s);
 }
 
@@ -276,11 +276,11 @@ static void update_scene(sim_instance *s)
 {
     for (int i = 0; i < s->nrobots; i++) {
         double x, y, yaw;
-        bool bumper[SIM_ZONES];
-        sim_plant_pose(s->plant, i, &x, &y, &yaw);
-        sim_plant_bumpers(s->plant, i, bumper);
+        bool bumper[WORLD_ZONES];
+        plant_pose(s->plant, i, &x, &y, &yaw);
+        plant_bumpers(s->plant, i, bumper);
         sensors_scene_set_pose(s->scene, i, x, y, yaw);
-        for (int z = 0; z < SIM_ZONES; z++)
+        for (int z = 0; z < WORLD_ZONES; z++)
             sensors_set_contact(s->sensors, i, z, bumper[z]);
     }
     /* Embree's tree follows only when a sensor due now casts rays. */
@@ -293,7 +293,7 @@ static void run_instant(sim_instance *s, int64_t t)
     char err[512];
     s->t = t;
     if (t == s->physics_t + s->dt) {
-        if (sim_plant_step(s->plant, err, sizeof err)) {
+        if (plant_step(s->plant, err, sizeof err)) {
             fail(s, 3, "%s", err);
             return;
         }
@@ -329,10 +329,10 @@ static void run_instant(sim_instance *s, int64_t t)
         sim_robot_rt *r = &s->robots[i];
         if (r->next_vc != t)
             continue;
-        bool bumper[SIM_ZONES];
-        sim_plant_bumpers(s->plant, i, bumper);
+        bool bumper[WORLD_ZONES];
+        plant_bumpers(s->plant, i, bumper);
         unsigned mask = 0;
-        for (int z = 0; z < SIM_ZONES; z++)
+        for (int z = 0; z < WORLD_ZONES; z++)
             mask |= bumper[z] ? 1u << z : 0u;
         double ts = (double)t / NS;
         if (vcart_set_bumpers(r->vc, ts, mask, err, sizeof err) == VCART_E_DRIVER ||

@@ -6,16 +6,71 @@
  * Scenario files are YAML; paths in them are resolved from the file's
  * directory; angles are degrees in the file, radians here.
  */
-#ifndef MARIE_SIM_SIM_H
-#define MARIE_SIM_SIM_H
+#ifndef MARIE_SIM_H
+#define MARIE_SIM_H
 
 #include <signal.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
-#include "sim/plant.h"
-#include "sim/world.h"
+#include "plant.h"
+#include "pmc_sim.h"
+#include "vcart.h"
+#include "world.h"
+
+/* --- robot-type adapters: a robot type and a plant wired to a simulated
+       board and a virtual cart ------------------------------------------- */
+
+/* The encoder history the glue keeps for one axis (start zeroed). */
+typedef struct sim_encoder_track {
+    int steps;          /* physics steps seen, up to 2 */
+    double time[2];     /* s, plant time of the last two steps seen, newest first */
+    int32_t count[2];   /* ticks at those steps */
+} sim_encoder_track;
+
+/* One robot of a plant as seen by a board: axis i is the plant's axis i. */
+typedef struct sim_pmc_link {
+    plant_world *plant;
+    int robot;          /* index of the robot in the plant */
+    double time;        /* s, instant of the servo sample being taken, set by
+                           the scheduler before pmc_sim_sample(); 0 (default)
+                           reads the encoders as of the last physics step */
+    sim_encoder_track track[PMC_AXES]; /* kept by the glue */
+} sim_pmc_link;
+
+/*
+ * The io of a board wired to one robot: read_encoder is plant_encoder()
+ * and write_output plant_set_output(); a board axis the plant lacks
+ * reads 0 and drives nothing. The link must outlive the board.
+ * A real shaft keeps turning between the plant's physics steps: when
+ * link->time is later than the plant's time, each count is carried on at the
+ * speed of the last step (counts between the last two steps over their
+ * interval), rounded to a whole tick, so the chip's encoder moves every
+ * sample instead of once per physics step.
+ */
+pmc_sim_io sim_pmc_plant_io(sim_pmc_link *link);
+
+/* The board of a robot type: its clock and DAC, three axes. */
+pmc_sim_def sim_pmc_def_from_robot(const world_pmc_def *d);
+
+/* The same, with each axis's index pulse once per motor turn (the motor's
+   encoder_ticks). */
+pmc_sim_def sim_pmc_def_from_type(const world_robot_type *t);
+
+/*
+ * What the driver's initialisation does with a robot type: loads each of the
+ * three axes' PID filter and the excessive position error limit (stop sets
+ * LPES instead of LPEI). Stops at the first refused command and returns its
+ * code; the commands before it stay done.
+ */
+int sim_pmc_configure(pmc_board *b, const world_pmc_def *d, bool stop_on_error);
+
+/*
+ * Fills *d from a robot type's control model, PMC filters and steering stop:
+ * the virtual cart's definition as the cart's own software would hold it.
+ */
+void sim_vcart_def_from_type(vcart_def *d, const world_robot_type *t);
 
 /* What a script step commands. */
 typedef enum sim_cmd_kind {
@@ -54,17 +109,17 @@ typedef struct sim_command {
 } sim_command;
 
 typedef struct sim_robot_script {
-    char name[SIM_NAME_MAX];
+    char name[WORLD_NAME_MAX];
     int robot;                  /* index in the world */
     int line, col;              /* of its name in the scenario file */
-    sim_plant_override plant;   /* the plant's deliberate discrepancies */
+    plant_override plant;   /* the plant's deliberate discrepancies */
     int ncommands;
     sim_command *commands;
 } sim_robot_script;
 
 typedef struct sim_scenario {
-    char path[SIM_PATH_MAX];
-    char world[SIM_PATH_MAX];   /* resolved path of the world file */
+    char path[WORLD_PATH_MAX];
+    char world[WORLD_PATH_MAX];   /* resolved path of the world file */
     double duration;            /* s, > 0 */
     uint64_t seed;              /* noise streams (default 1) */
     double physics_rate;        /* Hz (default 1000) */
@@ -72,14 +127,14 @@ typedef struct sim_scenario {
     bool sensors_log;           /* write sensors.jsonl (default true) */
     bool sensors_echoes;        /* include sonar echo trains (default false) */
     int nsensor_filter;         /* 0 = every sensor, else only those named */
-    char (*sensor_filter)[2 * SIM_NAME_MAX]; /* "robot/sensor" */
+    char (*sensor_filter)[2 * WORLD_NAME_MAX]; /* "robot/sensor" */
     int (*sensor_filter_at)[2]; /* line and column of each, for messages */
     struct {
         bool enabled;
         double rate;            /* Hz (default 10) */
         int width, height;      /* px (default 640 x 480) */
         char view[16];          /* top | chase | fixed | sensors (default top) */
-        char robot[SIM_NAME_MAX]; /* followed robot (default the first) */
+        char robot[WORLD_NAME_MAX]; /* followed robot (default the first) */
         int robot_at[2];        /* line and column of `robot`, for messages */
         char gl[16];            /* osmesa | egl (default osmesa) */
         double eye[3], target[3]; /* m, camera of the fixed view */
@@ -93,7 +148,7 @@ typedef struct sim_scenario {
 int sim_scenario_load(const char *path, sim_scenario *out, char *err, size_t errlen);
 
 /* Checks a loaded scenario against its world (robot names, followed robot). */
-int sim_scenario_bind(sim_scenario *sc, const sim_world *w, char *err, size_t errlen);
+int sim_scenario_bind(sim_scenario *sc, const world_db *w, char *err, size_t errlen);
 
 void sim_scenario_free(sim_scenario *sc);
 
@@ -124,7 +179,16 @@ typedef struct sim_run_result {
  * Returns 0; 2 for bad input found before anything ran; 3 for a runtime
  * failure (written into summary.json as well); 4 when stopped by def->stop.
  */
-int sim_run(const sim_scenario *sc, const sim_world *w, const sim_run_def *def,
+int sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def *def,
             sim_run_result *res, char *err, size_t errlen);
+
+/*
+ * Writes v as printf's "%.*f" does with 0..6 decimals, into buf (32 bytes or
+ * more): the same characters, several times faster for |v| < 2^31 (the rest
+ * goes to snprintf). Returns the length written. The numbers of log.csv and
+ * sensors.jsonl are written with it, so that a writer of the same columns
+ * gives the same bytes.
+ */
+int sim_format_fixed(char *buf, size_t len, double v, int decimals);
 
 #endif

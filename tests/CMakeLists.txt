@@ -1,23 +1,24 @@
 # One cmocka executable per module: tests/test_<name>.c, linked with what it tests.
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
-set(MARIE_TEST_LIBS_world marie_world)
-set(MARIE_TEST_LIBS_mesh marie_world)
-set(MARIE_TEST_LIBS_plant marie_plant)
-set(MARIE_TEST_LIBS_pmc marie_pmc marie_plant)
-set(MARIE_TEST_LIBS_vcart marie_vcart marie_pmc marie_plant)
-set(MARIE_TEST_LIBS_sensors marie_sensors)
-set(MARIE_TEST_LIBS_sonar marie_sensors)
-set(MARIE_TEST_LIBS_render marie_render)
-set(MARIE_TEST_LIBS_run marie_sim)
-set(MARIE_TEST_LIBS_cli marie_world)
+# The layers each suite uses, through their public headers.
+set(MARIE_TEST_LIBS_world marie_world_static)
+set(MARIE_TEST_LIBS_mesh marie_world_static)
+set(MARIE_TEST_LIBS_plant marie_plant_static)
+set(MARIE_TEST_LIBS_pmc marie_sim_static)
+set(MARIE_TEST_LIBS_vcart marie_sim_static)
+set(MARIE_TEST_LIBS_sensors marie_sensors_static)
+set(MARIE_TEST_LIBS_sonar marie_sensors_static)
+set(MARIE_TEST_LIBS_render marie_render_static)
+set(MARIE_TEST_LIBS_run marie_sim_static)
 
-file(GLOB MARIE_TEST_SOURCES CONFIGURE_DEPENDS test_*.c)
-foreach(src IN LISTS MARIE_TEST_SOURCES)
-  get_filename_component(exe ${src} NAME_WE)
-  string(REGEX REPLACE "^test_" "" mod ${exe})
-  add_executable(${exe} ${src} support.c)
-  target_link_libraries(${exe} PRIVATE ${MARIE_TEST_LIBS_${mod}} PkgConfig::CMOCKA PkgConfig::JANSSON ${MATH_LIBRARY})
+foreach(mod world mesh plant pmc vcart sensors sonar render run)
+  set(exe test_${mod})
+  add_executable(${exe} ${exe}.c support.c)
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${exe} PRIVATE ${MARIE_WARNINGS})
+  target_link_libraries(${exe} PRIVATE ${MARIE_TEST_LIBS_${mod}} marie_world_static
+                        PkgConfig::CMOCKA PkgConfig::JANSSON ${MATH_LIBRARY})
   target_compile_definitions(${exe} PRIVATE
     MARIE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MARIE_BINARY_DIR="${PROJECT_BINARY_DIR}"

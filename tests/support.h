@@ -6,7 +6,7 @@
 
 #include <stdbool.h>
 
-#include "sim/world.h"
+#include "world.h"
 
 /*
  * A flat floor from min to max of one material with the given tyre friction,
@@ -14,7 +14,7 @@
  * origin heading +x, and, if wall, a wall 0.3 m thick and 1 m high whose face
  * is at x = 1.0 m (0.2 m ahead of the cart's front bumper), y -2..2 m.
  */
-void test_flat_world(sim_world *w, const char *name, double friction, sim_vec2 min,
-                     sim_vec2 max, bool wall);
+void test_flat_world(world_db *w, const char *name, double friction, world_vec2 min,
+                     world_vec2 max, bool wall);
 
 #endif

@@ -18,7 +18,7 @@
 #include <sys/wait.h>
 #include <fcntl.h>
 
-#include "sim/world.h"
+#include "world.h"
 
 #define WORLDS MARIE_SOURCE_DIR "/worlds/"
 #define SCRATCH MARIE_BINARY_DIR "/tests/mesh_scratch"
@@ -34,65 +34,65 @@ extern char **environ;
 
 /* --- geometry ------------------------------------------------------------- */
 
-static const sim_vec2 unit_ccw[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-static const sim_vec2 unit_cw[4] = {{0, 0}, {0, 1}, {1, 1}, {1, 0}};
+static const world_vec2 unit_ccw[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+static const world_vec2 unit_cw[4] = {{0, 0}, {0, 1}, {1, 1}, {1, 0}};
 /* An L: the 2 x 2 square minus its upper right 1 x 1 quarter; area 3. */
-static const sim_vec2 ell[6] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+static const world_vec2 ell[6] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
 
 static void test_area_contains(void **state)
 {
     (void)state;
-    assert_near(sim_polygon_area(unit_ccw, 4), 1.0, 0.0);
-    assert_near(sim_polygon_area(unit_cw, 4), -1.0, 0.0);
-    assert_near(sim_polygon_area(ell, 6), 3.0, 0.0);
-    assert_true(sim_polygon_contains(ell, 6, 0.5, 1.5));
-    assert_true(sim_polygon_contains(ell, 6, 1.5, 0.5));
-    assert_false(sim_polygon_contains(ell, 6, 1.5, 1.5)); /* the notch */
-    assert_false(sim_polygon_contains(ell, 6, -0.1, 0.5));
-    assert_true(sim_polygon_contains(unit_cw, 4, 0.5, 0.5));
+    assert_near(world_polygon_area(unit_ccw, 4), 1.0, 0.0);
+    assert_near(world_polygon_area(unit_cw, 4), -1.0, 0.0);
+    assert_near(world_polygon_area(ell, 6), 3.0, 0.0);
+    assert_true(world_polygon_contains(ell, 6, 0.5, 1.5));
+    assert_true(world_polygon_contains(ell, 6, 1.5, 0.5));
+    assert_false(world_polygon_contains(ell, 6, 1.5, 1.5)); /* the notch */
+    assert_false(world_polygon_contains(ell, 6, -0.1, 0.5));
+    assert_true(world_polygon_contains(unit_cw, 4, 0.5, 0.5));
 }
 
 static void test_self_intersection(void **state)
 {
     (void)state;
-    const sim_vec2 bowtie[4] = {{0, 0}, {1, 1}, {1, 0}, {0, 1}};
-    const sim_vec2 repeated[4] = {{0, 0}, {1, 0}, {1, 0}, {0, 1}};
-    const sim_vec2 spike[4] = {{0, 0}, {2, 0}, {1, 0}, {1, 1}}; /* folds back on itself */
+    const world_vec2 bowtie[4] = {{0, 0}, {1, 1}, {1, 0}, {0, 1}};
+    const world_vec2 repeated[4] = {{0, 0}, {1, 0}, {1, 0}, {0, 1}};
+    const world_vec2 spike[4] = {{0, 0}, {2, 0}, {1, 0}, {1, 1}}; /* folds back on itself */
     /* Vertex (1, 0) touches the non-adjacent edge (0, 0)-(2, 0). */
-    const sim_vec2 touch[5] = {{0, 0}, {2, 0}, {2, 2}, {1, 0}, {0, 2}};
-    assert_false(sim_polygon_self_intersects(unit_ccw, 4));
-    assert_false(sim_polygon_self_intersects(ell, 6));
-    assert_true(sim_polygon_self_intersects(bowtie, 4));
-    assert_true(sim_polygon_self_intersects(repeated, 4));
-    assert_true(sim_polygon_self_intersects(spike, 4));
-    assert_true(sim_polygon_self_intersects(touch, 5));
+    const world_vec2 touch[5] = {{0, 0}, {2, 0}, {2, 2}, {1, 0}, {0, 2}};
+    assert_false(world_polygon_self_intersects(unit_ccw, 4));
+    assert_false(world_polygon_self_intersects(ell, 6));
+    assert_true(world_polygon_self_intersects(bowtie, 4));
+    assert_true(world_polygon_self_intersects(repeated, 4));
+    assert_true(world_polygon_self_intersects(spike, 4));
+    assert_true(world_polygon_self_intersects(touch, 5));
 }
 
 static void test_overlap(void **state)
 {
     (void)state;
-    const sim_vec2 right[4] = {{1, 0}, {2, 0}, {2, 1}, {1, 1}};       /* shares an edge */
-    const sim_vec2 shifted[4] = {{0.5, 0.5}, {1.5, 0.5}, {1.5, 1.5}, {0.5, 1.5}};
-    const sim_vec2 inner[4] = {{0.4, 0.4}, {0.6, 0.4}, {0.6, 0.6}, {0.4, 0.6}};
-    const sim_vec2 far[4] = {{5, 5}, {6, 5}, {6, 6}, {5, 6}};
-    const sim_vec2 notch[4] = {{1.2, 1.2}, {1.8, 1.2}, {1.8, 1.8}, {1.2, 1.8}};
-    const sim_vec2 cross[4] = {{0.4, -1}, {0.6, -1}, {0.6, 2}, {0.4, 2}}; /* no vertex inside */
-    assert_false(sim_polygons_overlap(unit_ccw, 4, right, 4));
-    assert_true(sim_polygons_overlap(unit_ccw, 4, unit_cw, 4)); /* identical */
-    assert_true(sim_polygons_overlap(unit_ccw, 4, shifted, 4));
-    assert_true(sim_polygons_overlap(unit_ccw, 4, inner, 4));
-    assert_true(sim_polygons_overlap(inner, 4, unit_ccw, 4));
-    assert_true(sim_polygons_overlap(unit_ccw, 4, cross, 4));
-    assert_false(sim_polygons_overlap(unit_ccw, 4, far, 4));
+    const world_vec2 right[4] = {{1, 0}, {2, 0}, {2, 1}, {1, 1}};       /* shares an edge */
+    const world_vec2 shifted[4] = {{0.5, 0.5}, {1.5, 0.5}, {1.5, 1.5}, {0.5, 1.5}};
+    const world_vec2 inner[4] = {{0.4, 0.4}, {0.6, 0.4}, {0.6, 0.6}, {0.4, 0.6}};
+    const world_vec2 far[4] = {{5, 5}, {6, 5}, {6, 6}, {5, 6}};
+    const world_vec2 notch[4] = {{1.2, 1.2}, {1.8, 1.2}, {1.8, 1.8}, {1.2, 1.8}};
+    const world_vec2 cross[4] = {{0.4, -1}, {0.6, -1}, {0.6, 2}, {0.4, 2}}; /* no vertex inside */
+    assert_false(world_polygons_overlap(unit_ccw, 4, right, 4));
+    assert_true(world_polygons_overlap(unit_ccw, 4, unit_cw, 4)); /* identical */
+    assert_true(world_polygons_overlap(unit_ccw, 4, shifted, 4));
+    assert_true(world_polygons_overlap(unit_ccw, 4, inner, 4));
+    assert_true(world_polygons_overlap(inner, 4, unit_ccw, 4));
+    assert_true(world_polygons_overlap(unit_ccw, 4, cross, 4));
+    assert_false(world_polygons_overlap(unit_ccw, 4, far, 4));
     /* Inside the L's bounding box but in its notch. */
-    assert_false(sim_polygons_overlap(ell, 6, notch, 4));
-    assert_true(sim_polygons_overlap(ell, 6, shifted, 4));
+    assert_false(world_polygons_overlap(ell, 6, notch, 4));
+    assert_true(world_polygons_overlap(ell, 6, shifted, 4));
 }
 
 /* --- mesh ----------------------------------------------------------------- */
 
 /* Signed volume by the divergence theorem: sum of a . (b x c) / 6. */
-static double signed_volume(const sim_mesh *m)
+static double signed_volume(const world_mesh *m)
 {
     double v = 0.0;
     for (int k = 0; k < m->ntris; k++) {
@@ -106,7 +106,7 @@ static double signed_volume(const sim_mesh *m)
 }
 
 /* Index of the first vertex at the same position (vertices may be repeated). */
-static int canonical(const sim_mesh *m, uint32_t i)
+static int canonical(const world_mesh *m, uint32_t i)
 {
     for (uint32_t j = 0; j <= i; j++)
         if (!memcmp(&m->xyz[3 * j], &m->xyz[3 * i], 3 * sizeof(float)))
@@ -115,7 +115,7 @@ static int canonical(const sim_mesh *m, uint32_t i)
 }
 
 /* Every edge is used by exactly two triangles, once in each direction. */
-static void assert_watertight(const sim_mesh *m)
+static void assert_watertight(const world_mesh *m)
 {
     int ne = 3 * m->ntris;
     int *from = malloc(sizeof *from * (size_t)ne), *to = malloc(sizeof *to * (size_t)ne);
@@ -140,7 +140,7 @@ static void assert_watertight(const sim_mesh *m)
 }
 
 /* Stored normals are unit and agree with the winding (a right-hand cross product). */
-static void assert_normals_match_winding(const sim_mesh *m)
+static void assert_normals_match_winding(const world_mesh *m)
 {
     for (int k = 0; k < m->ntris; k++) {
         const float *a = &m->xyz[3 * m->tri[3 * k]], *b = &m->xyz[3 * m->tri[3 * k + 1]],
@@ -162,13 +162,13 @@ static void test_convex_counts(void **state)
     (void)state;
     char err[256];
     for (int n = 3; n <= 16; n++) {
-        sim_vec2 v[16];
+        world_vec2 v[16];
         /* A regular n-gon of circumradius 2 round (1, -1). */
         for (int i = 0; i < n; i++)
-            v[i] = (sim_vec2){1.0 + 2.0 * cos(2 * M_PI * i / n),
+            v[i] = (world_vec2){1.0 + 2.0 * cos(2 * M_PI * i / n),
                               -1.0 + 2.0 * sin(2 * M_PI * i / n)};
-        sim_mesh m = {0};
-        assert_int_equal(sim_mesh_add_prism(&m, v, n, 0.5, 2.0, 7, err, sizeof err), 0);
+        world_mesh m = {0};
+        assert_int_equal(world_mesh_add_prism(&m, v, n, 0.5, 2.0, 7, err, sizeof err), 0);
         assert_int_equal(m.ntris, 2 * n + 2 * (n - 2));
         assert_int_equal(m.nverts, 2 * n);
         for (int k = 0; k < m.ntris; k++)
@@ -178,7 +178,7 @@ static void test_convex_counts(void **state)
         assert_near(signed_volume(&m), area * 1.5, 1e-5 * area);
         assert_watertight(&m);
         assert_normals_match_winding(&m);
-        sim_mesh_free(&m);
+        world_mesh_free(&m);
     }
 }
 
@@ -186,9 +186,9 @@ static void test_box_normals(void **state)
 {
     (void)state;
     char err[256];
-    sim_mesh m = {0};
+    world_mesh m = {0};
     /* Given clockwise: the builder must still face every wall outwards. */
-    assert_int_equal(sim_mesh_add_prism(&m, unit_cw, 4, 0.0, 3.0, 0, err, sizeof err), 0);
+    assert_int_equal(world_mesh_add_prism(&m, unit_cw, 4, 0.0, 3.0, 0, err, sizeof err), 0);
     assert_near(signed_volume(&m), 3.0, 1e-6);
     int up = 0, down = 0;
     for (int k = 0; k < m.ntris; k++) {
@@ -206,15 +206,15 @@ static void test_box_normals(void **state)
     }
     assert_int_equal(up, 2);
     assert_int_equal(down, 2);
-    sim_mesh_free(&m);
+    world_mesh_free(&m);
 }
 
 static void test_concave(void **state)
 {
     (void)state;
     char err[256];
-    sim_mesh m = {0};
-    assert_int_equal(sim_mesh_add_prism(&m, ell, 6, 0.2, 2.2, 3, err, sizeof err), 0);
+    world_mesh m = {0};
+    assert_int_equal(world_mesh_add_prism(&m, ell, 6, 0.2, 2.2, 3, err, sizeof err), 0);
     assert_int_equal(m.ntris, 2 * 6 + 2 * 4);
     assert_near(signed_volume(&m), 3.0 * 2.0, 1e-5);
     assert_watertight(&m);
@@ -227,12 +227,12 @@ static void test_concave(void **state)
         const float *a = &m.xyz[3 * m.tri[3 * k]], *b = &m.xyz[3 * m.tri[3 * k + 1]],
                     *c = &m.xyz[3 * m.tri[3 * k + 2]];
         top_area += 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
-        assert_true(sim_polygon_contains(ell, 6, (a[0] + b[0] + c[0]) / 3.0,
+        assert_true(world_polygon_contains(ell, 6, (a[0] + b[0] + c[0]) / 3.0,
                                          (a[1] + b[1] + c[1]) / 3.0));
         assert_near(a[2], 2.2, 1e-6);
     }
     assert_near(top_area, 3.0, 1e-6);
-    sim_mesh_free(&m);
+    world_mesh_free(&m);
 }
 
 static void test_collinear_and_append(void **state)
@@ -240,10 +240,10 @@ static void test_collinear_and_append(void **state)
     (void)state;
     char err[256];
     /* A rectangle with an extra vertex in the middle of its bottom edge. */
-    const sim_vec2 five[5] = {{0, 0}, {1, 0}, {2, 0}, {2, 1}, {0, 1}};
-    sim_mesh m = {0};
-    assert_int_equal(sim_mesh_add_prism(&m, five, 5, 0.0, 1.0, 0, err, sizeof err), 0);
-    assert_int_equal(sim_mesh_add_prism(&m, ell, 6, 5.0, 6.0, 1, err, sizeof err), 0);
+    const world_vec2 five[5] = {{0, 0}, {1, 0}, {2, 0}, {2, 1}, {0, 1}};
+    world_mesh m = {0};
+    assert_int_equal(world_mesh_add_prism(&m, five, 5, 0.0, 1.0, 0, err, sizeof err), 0);
+    assert_int_equal(world_mesh_add_prism(&m, ell, 6, 5.0, 6.0, 1, err, sizeof err), 0);
     assert_int_equal(m.ntris, (10 + 6) + (12 + 8));
     assert_int_equal(m.nverts, 10 + 12);
     assert_near(signed_volume(&m), 2.0 + 3.0, 1e-5);
@@ -253,7 +253,7 @@ static void test_collinear_and_append(void **state)
     for (int k = 0; k < m.ntris; k++)
         owner1 += m.owner[k] == 1;
     assert_int_equal(owner1, 20);
-    sim_mesh_free(&m);
+    world_mesh_free(&m);
     assert_null(m.tri);
 }
 
@@ -261,36 +261,36 @@ static void test_prism_errors(void **state)
 {
     (void)state;
     char err[256];
-    sim_mesh m = {0};
-    const sim_vec2 bowtie[4] = {{0, 0}, {1, 1}, {1, 0}, {0, 1}};
-    const sim_vec2 bad[3] = {{0, 0}, {NAN, 0}, {0, 1}};
-    assert_int_equal(sim_mesh_add_prism(&m, unit_ccw, 2, 0, 1, 0, err, sizeof err), -1);
+    world_mesh m = {0};
+    const world_vec2 bowtie[4] = {{0, 0}, {1, 1}, {1, 0}, {0, 1}};
+    const world_vec2 bad[3] = {{0, 0}, {NAN, 0}, {0, 1}};
+    assert_int_equal(world_mesh_add_prism(&m, unit_ccw, 2, 0, 1, 0, err, sizeof err), -1);
     assert_non_null(strstr(err, "3 vertices"));
-    assert_int_equal(sim_mesh_add_prism(&m, unit_ccw, 4, 1, 1, 0, err, sizeof err), -1);
+    assert_int_equal(world_mesh_add_prism(&m, unit_ccw, 4, 1, 1, 0, err, sizeof err), -1);
     assert_non_null(strstr(err, "bottom < top"));
-    assert_int_equal(sim_mesh_add_prism(&m, unit_ccw, 4, 0, INFINITY, 0, err, sizeof err), -1);
-    assert_int_equal(sim_mesh_add_prism(&m, bad, 3, 0, 1, 0, err, sizeof err), -1);
+    assert_int_equal(world_mesh_add_prism(&m, unit_ccw, 4, 0, INFINITY, 0, err, sizeof err), -1);
+    assert_int_equal(world_mesh_add_prism(&m, bad, 3, 0, 1, 0, err, sizeof err), -1);
     assert_non_null(strstr(err, "finite"));
-    assert_int_equal(sim_mesh_add_prism(&m, bowtie, 4, 0, 1, 0, err, sizeof err), -1);
+    assert_int_equal(world_mesh_add_prism(&m, bowtie, 4, 0, 1, 0, err, sizeof err), -1);
     assert_non_null(strstr(err, "self-intersecting"));
     assert_int_equal(m.ntris, 0);
-    sim_mesh_free(&m);
+    world_mesh_free(&m);
 }
 
 static void test_world_mesh(void **state)
 {
     (void)state;
     char err[1024];
-    sim_world w;
-    assert_int_equal(sim_world_load(WORLDS "hall.yaml", &w, err, sizeof err), 0);
-    sim_mesh m;
-    assert_int_equal(sim_mesh_world(&w, &m, err, sizeof err), 0);
+    world_db w;
+    assert_int_equal(world_load(WORLDS "hall.yaml", &w, err, sizeof err), 0);
+    world_mesh m;
+    assert_int_equal(world_mesh_world(&w, &m, err, sizeof err), 0);
     int expect = 0;
     double volume = 0.0;
     for (int i = 0; i < w.nobstacles; i++) {
-        const sim_obstacle *o = &w.obstacles[i];
+        const world_obstacle *o = &w.obstacles[i];
         expect += 2 * o->shape.n + 2 * (o->shape.n - 2);
-        volume += sim_polygon_area(o->shape.v, o->shape.n) * (o->z_top - o->z_bottom);
+        volume += world_polygon_area(o->shape.v, o->shape.n) * (o->z_top - o->z_bottom);
     }
     assert_int_equal(m.ntris, expect);
     assert_int_equal(m.ntris, 260);
@@ -298,14 +298,14 @@ static void test_world_mesh(void **state)
     /* Every triangle's owner is the obstacle whose heights it lies between. */
     for (int k = 0; k < m.ntris; k++) {
         assert_true(m.owner[k] >= 0 && m.owner[k] < w.nobstacles);
-        const sim_obstacle *o = &w.obstacles[m.owner[k]];
+        const world_obstacle *o = &w.obstacles[m.owner[k]];
         for (int e = 0; e < 3; e++) {
             float z = m.xyz[3 * m.tri[3 * k + e] + 2];
             assert_true(z == (float)o->z_bottom || z == (float)o->z_top);
         }
     }
-    sim_mesh_free(&m);
-    sim_world_free(&w);
+    world_mesh_free(&m);
+    world_free(&w);
 }
 
 /* --- marie check ---------------------------------------------------------- */

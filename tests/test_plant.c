@@ -18,8 +18,8 @@
 
 #include <cmocka.h>
 
-#include "sim/plant.h"
-#include "sim/world.h"
+#include "plant.h"
+#include "world.h"
 
 #define DEG (M_PI / 180.0)
 #define FIXTURE(name) MARIE_SOURCE_DIR "/tests/fixtures/" name
@@ -27,21 +27,21 @@
 /* --- worlds and plants ------------------------------------------------------ */
 
 /* A flat floor of one material, n default carts at (0, 4 i) facing +x. */
-static void world_flat(sim_world *w, int n, double friction)
+static void world_flat(world_db *w, int n, double friction)
 {
     memset(w, 0, sizeof *w);
     snprintf(w->name, sizeof w->name, "plant-test");
     w->nmaterials = 1;
     w->materials = calloc(1, sizeof *w->materials);
     assert_non_null(w->materials);
-    w->materials[0] = (sim_material){.name = "floor", .sound_reflectivity = 0.8,
+    w->materials[0] = (world_material){.name = "floor", .sound_reflectivity = 0.8,
                                      .light_reflectivity = 0.4, .friction = friction};
-    w->floor.min = (sim_vec2){-50, -50};
-    w->floor.max = (sim_vec2){50, 50};
+    w->floor.min = (world_vec2){-50, -50};
+    w->floor.max = (world_vec2){50, 50};
     w->ntypes = 1;
     w->types = calloc(1, sizeof *w->types);
     assert_non_null(w->types);
-    sim_robot_type_default(&w->types[0]);
+    world_robot_type_default(&w->types[0]);
     w->nrobots = n;
     w->robots = calloc((size_t)n, sizeof *w->robots);
     assert_non_null(w->robots);
@@ -51,46 +51,46 @@ static void world_flat(sim_world *w, int n, double friction)
     }
 }
 
-static void world_file(sim_world *w, const char *path)
+static void world_file(world_db *w, const char *path)
 {
     char err[512] = "";
-    if (sim_world_load(path, w, err, sizeof err))
+    if (world_load(path, w, err, sizeof err))
         fail_msg("%s", err);
 }
 
-static sim_plant *plant_new(const sim_world *w, const sim_plant_def *def)
+static plant_world *plant_new(const world_db *w, const plant_def *def)
 {
     char err[512] = "";
-    sim_plant *p = sim_plant_create(w, def, err, sizeof err);
+    plant_world *p = plant_create(w, def, err, sizeof err);
     if (!p)
         fail_msg("plant: %s", err);
     return p;
 }
 
-static void step(sim_plant *p)
+static void step(plant_world *p)
 {
     char err[512] = "";
-    if (sim_plant_step(p, err, sizeof err))
+    if (plant_step(p, err, sizeof err))
         fail_msg("plant: %s", err);
 }
 
-static void run(sim_plant *p, double seconds)
+static void run(plant_world *p, double seconds)
 {
     long n = lround(seconds / 0.001);
     for (long i = 0; i < n; i++)
         step(p);
 }
 
-static void drive(sim_plant *p, int robot, double u)
+static void drive(plant_world *p, int robot, double u)
 {
-    assert_int_equal(sim_plant_set_output(p, robot, SIM_AXIS_LEFT, u), 0);
-    assert_int_equal(sim_plant_set_output(p, robot, SIM_AXIS_RIGHT, u), 0);
+    assert_int_equal(plant_set_output(p, robot, WORLD_AXIS_LEFT, u), 0);
+    assert_int_equal(plant_set_output(p, robot, WORLD_AXIS_RIGHT, u), 0);
 }
 
-static sim_robot_state state_of(const sim_plant *p, int robot)
+static plant_robot_state state_of(const plant_world *p, int robot)
 {
-    sim_robot_state s;
-    sim_plant_state(p, robot, &s);
+    plant_robot_state s;
+    plant_state(p, robot, &s);
     return s;
 }
 
@@ -98,7 +98,7 @@ static sim_robot_state state_of(const sim_plant *p, int robot)
 
 /* Steady wheel speed (rad/s) at output u: motor torque Kt G eff (V - Ke G w) / R
    equals the drive train's kinetic plus viscous friction. */
-static double steady_wheel_speed(const sim_motor_def *m, double u)
+static double steady_wheel_speed(const world_motor_def *m, double u)
 {
     double k = m->torque_constant * m->gear_ratio * m->gear_efficiency / m->resistance;
     return (k * u * m->supply_voltage - m->kinetic_friction) /
@@ -110,7 +110,7 @@ static double steady_wheel_speed(const sim_motor_def *m, double u)
  * |A - B| = rod with A on the left arm's circle and B = K_R + R(d) b on the
  * right's gives P cos d + Q sin d = k (the four-bar's angle equation).
  */
-static double fourbar_right(const sim_chassis_def *c, double left)
+static double fourbar_right(const world_chassis_def *c, double left)
 {
     double l = c->steer_arm_length, b = c->steer_arm_angle, h = c->kingpin_track / 2;
     double rod = c->kingpin_track - 2 * l * sin(b);
@@ -128,13 +128,13 @@ static double fourbar_right(const sim_chassis_def *c, double left)
 }
 
 /* Holds the steering motor at a knuckle angle with a PD loop on its encoder. */
-static void steer_hold(sim_plant *p, int robot, const sim_motor_def *m, double angle)
+static void steer_hold(plant_world *p, int robot, const world_motor_def *m, double angle)
 {
     double per_rad = m->gear_ratio * m->encoder_ticks / (2 * M_PI);
-    sim_robot_state s = state_of(p, robot);
-    double e = angle * per_rad - s.encoder[SIM_AXIS_STEER];
-    double u = 0.004 * e - 0.004 * s.motor_speed[SIM_AXIS_STEER];
-    assert_int_equal(sim_plant_set_output(p, robot, SIM_AXIS_STEER, fmax(fmin(u, 1), -1)), 0);
+    plant_robot_state s = state_of(p, robot);
+    double e = angle * per_rad - s.encoder[WORLD_AXIS_STEER];
+    double u = 0.004 * e - 0.004 * s.motor_speed[WORLD_AXIS_STEER];
+    assert_int_equal(plant_set_output(p, robot, WORLD_AXIS_STEER, fmax(fmin(u, 1), -1)), 0);
 }
 
 /* --- tests ---------------------------------------------------------------- */
@@ -143,91 +143,91 @@ static void steer_hold(sim_plant *p, int robot, const sim_motor_def *m, double a
 static void test_steady_speed(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 1, 1.0);
-    const sim_robot_type *t = &w.types[0];
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p = plant_new(&w, &def);
+    const world_robot_type *t = &w.types[0];
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
     const double u = 0.5;
     drive(p, 0, u);
     run(p, 6.0);
-    sim_robot_state s = state_of(p, 0);
+    plant_robot_state s = state_of(p, 0);
     double wss = steady_wheel_speed(&t->drive_motor, u);
     double vss = wss * t->chassis.rear_left_wheel_radius;
     print_message("steady speed %.5f m/s, motor model %.5f m/s\n", s.v, vss);
     assert_true(fabs(s.v - vss) < 0.03 * vss);
-    assert_true(fabs(s.wheel_speed[SIM_WHEEL_RL] - wss) < 0.03 * wss);
-    assert_true(fabs(s.wheel_speed[SIM_WHEEL_RR] - wss) < 0.03 * wss);
+    assert_true(fabs(s.wheel_speed[PLANT_WHEEL_RL] - wss) < 0.03 * wss);
+    assert_true(fabs(s.wheel_speed[PLANT_WHEEL_RR] - wss) < 0.03 * wss);
     /* The front wheels roll freely at v / r. */
     double wf = s.v / t->chassis.front_wheel_radius;
-    assert_true(fabs(s.wheel_speed[SIM_WHEEL_FL] - wf) < 0.01 * wf);
+    assert_true(fabs(s.wheel_speed[PLANT_WHEEL_FL] - wf) < 0.01 * wf);
     /* Armature current (V - Ke G w) / R, motor shaft at G w. */
-    const sim_motor_def *m = &t->drive_motor;
+    const world_motor_def *m = &t->drive_motor;
     double i = (u * m->supply_voltage - m->emf_constant * m->gear_ratio * wss) / m->resistance;
-    assert_true(fabs(s.motor_current[SIM_AXIS_LEFT] - i) < 0.03 * i);
-    assert_true(fabs(s.motor_speed[SIM_AXIS_LEFT] - m->gear_ratio * wss) < 0.03 * m->gear_ratio * wss);
-    assert_true(fabs(s.motor_output[SIM_AXIS_LEFT] - u) < 1e-12);
+    assert_true(fabs(s.motor_current[WORLD_AXIS_LEFT] - i) < 0.03 * i);
+    assert_true(fabs(s.motor_speed[WORLD_AXIS_LEFT] - m->gear_ratio * wss) < 0.03 * m->gear_ratio * wss);
+    assert_true(fabs(s.motor_output[WORLD_AXIS_LEFT] - u) < 1e-12);
     /* Straight on: no drift sideways, no turn. */
     assert_true(fabs(s.y) < 1e-3 && fabs(s.yaw) < 1e-3);
     assert_true(s.x > 0.8 * vss * 5.0);
     /* Encoder: G angle / 2 pi x ticks of the wheel's turned angle, to the nearest count. */
-    double ticks = m->gear_ratio * s.wheel_angle[SIM_WHEEL_RL] / (2 * M_PI) * m->encoder_ticks;
-    assert_true(fabs(s.encoder[SIM_AXIS_LEFT] - floor(ticks + 0.5)) < 0.5);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    double ticks = m->gear_ratio * s.wheel_angle[PLANT_WHEEL_RL] / (2 * M_PI) * m->encoder_ticks;
+    assert_true(fabs(s.encoder[WORLD_AXIS_LEFT] - floor(ticks + 0.5)) < 0.5);
+    plant_destroy(p);
+    world_free(&w);
 }
 
 /* Below the breakaway voltage nothing moves; above it, the cart drives off. */
 static void test_breakaway(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 2, 1.0);
-    const sim_motor_def *m = &w.types[0].drive_motor;
+    const world_motor_def *m = &w.types[0].drive_motor;
     /* Stall torque Kt G eff V / R equals the static friction at V_break. */
     double v_break = m->static_friction * m->resistance /
                      (m->torque_constant * m->gear_ratio * m->gear_efficiency);
     double u_break = v_break / m->supply_voltage;
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p = plant_new(&w, &def);
-    sim_robot_state a0 = state_of(p, 0), b0 = state_of(p, 1);
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
+    plant_robot_state a0 = state_of(p, 0), b0 = state_of(p, 1);
     drive(p, 0, 0.9 * u_break);
     drive(p, 1, 1.2 * u_break);
     run(p, 2.0);
-    sim_robot_state a = state_of(p, 0), b = state_of(p, 1);
+    plant_robot_state a = state_of(p, 0), b = state_of(p, 1);
     assert_true(hypot(a.x - a0.x, a.y - a0.y) < 1e-3);
-    assert_int_equal(a.encoder[SIM_AXIS_LEFT], a0.encoder[SIM_AXIS_LEFT]);
-    assert_true(fabs(a.wheel_speed[SIM_WHEEL_RL]) < 1e-9);
+    assert_int_equal(a.encoder[WORLD_AXIS_LEFT], a0.encoder[WORLD_AXIS_LEFT]);
+    assert_true(fabs(a.wheel_speed[PLANT_WHEEL_RL]) < 1e-9);
     /* Above: it moves, at roughly the motor model's speed for that voltage. */
     double vss = steady_wheel_speed(m, 1.2 * u_break) * w.types[0].chassis.rear_left_wheel_radius;
     assert_true(b.x - b0.x > 0.5 * vss * 2.0);
-    assert_true(b.encoder[SIM_AXIS_LEFT] > 1000);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    assert_true(b.encoder[WORLD_AXIS_LEFT] > 1000);
+    plant_destroy(p);
+    world_free(&w);
 }
 
 /* The inner and outer front wheel angles follow the closed-form four-bar. */
 static void test_steering_linkage(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 1, 0.8);
-    const sim_robot_type *t = &w.types[0];
+    const world_robot_type *t = &w.types[0];
     const double angles[] = {5 * DEG, 15 * DEG, 30 * DEG, -5 * DEG, -15 * DEG, -30 * DEG};
     for (size_t k = 0; k < sizeof angles / sizeof angles[0]; k++) {
-        sim_plant_def def = sim_plant_default_def();
-        sim_plant *p = plant_new(&w, &def);
+        plant_def def = plant_default_def();
+        plant_world *p = plant_new(&w, &def);
         drive(p, 0, 0.1);
         for (int i = 0; i < 3000; i++) {
             steer_hold(p, 0, &t->steer_motor, angles[k]);
             step(p);
         }
-        sim_robot_state s = state_of(p, 0);
+        plant_robot_state s = state_of(p, 0);
         /* Held near the target, and the encoder reads the left knuckle. */
         assert_true(fabs(s.steer_left - angles[k]) < 0.5 * DEG);
         double ticks = t->steer_motor.gear_ratio * s.steer_left / (2 * M_PI) *
                        t->steer_motor.encoder_ticks;
-        assert_true(fabs(s.encoder[SIM_AXIS_STEER] - floor(ticks + 0.5)) < 0.5);
+        assert_true(fabs(s.encoder[WORLD_AXIS_STEER] - floor(ticks + 0.5)) < 0.5);
         double right = fourbar_right(&t->chassis, s.steer_left);
         print_message("left %.3f deg: right %.3f deg, four-bar %.3f deg\n", s.steer_left / DEG,
                       s.steer_right / DEG, right / DEG);
@@ -239,9 +239,9 @@ static void test_steering_linkage(void **state)
             assert_true(s.steer_left > s.steer_right);
         else
             assert_true(s.steer_right < s.steer_left);
-        sim_plant_destroy(p);
+        plant_destroy(p);
     }
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /*
@@ -254,19 +254,19 @@ static void test_steering_linkage(void **state)
 static void test_steering_motor_speed(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 1, 0.8);
-    const sim_motor_def *m = &w.types[0].steer_motor;
+    const world_motor_def *m = &w.types[0].steer_motor;
     double k = m->torque_constant * m->gear_ratio * m->gear_efficiency / m->resistance;
     const double us[] = {0.1, -0.1};
     for (size_t n = 0; n < sizeof us / sizeof us[0]; n++) {
-        sim_plant_def def = sim_plant_default_def();
-        sim_plant *p = plant_new(&w, &def);
-        assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_STEER, us[n]), 0);
+        plant_def def = plant_default_def();
+        plant_world *p = plant_new(&w, &def);
+        assert_int_equal(plant_set_output(p, 0, WORLD_AXIS_STEER, us[n]), 0);
         run(p, 0.2);
-        sim_robot_state a = state_of(p, 0);
+        plant_robot_state a = state_of(p, 0);
         run(p, 0.1);
-        sim_robot_state b = state_of(p, 0);
+        plant_robot_state b = state_of(p, 0);
         double rate = (b.steer_left - a.steer_left) / 0.1;
         double sign = us[n] > 0 ? 1 : -1;
         double expect = sign * (k * fabs(us[n]) * m->supply_voltage - m->kinetic_friction) /
@@ -274,26 +274,26 @@ static void test_steering_motor_speed(void **state)
         print_message("steering at u = %+.1f: %.4f rad/s, motor model %.4f rad/s\n", us[n],
                       rate, expect);
         assert_true(fabs(rate - expect) < 0.01 * fabs(expect));
-        assert_true(fabs(b.motor_speed[SIM_AXIS_STEER] - m->gear_ratio * expect) <
+        assert_true(fabs(b.motor_speed[WORLD_AXIS_STEER] - m->gear_ratio * expect) <
                     0.01 * m->gear_ratio * fabs(expect));
-        sim_plant_destroy(p);
+        plant_destroy(p);
     }
     /* Below breakaway: stall torque k u V under the static friction. */
     double u_hold = 0.9 * m->static_friction / (k * m->supply_voltage);
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p = plant_new(&w, &def);
-    assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_STEER, u_hold), 0);
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
+    assert_int_equal(plant_set_output(p, 0, WORLD_AXIS_STEER, u_hold), 0);
     run(p, 0.5);
-    sim_robot_state s = state_of(p, 0);
+    plant_robot_state s = state_of(p, 0);
     assert_true(fabs(s.steer_left) < 1e-12);
-    assert_int_equal(s.encoder[SIM_AXIS_STEER], 0);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    assert_int_equal(s.encoder[WORLD_AXIS_STEER], 0);
+    plant_destroy(p);
+    world_free(&w);
 }
 
 /* How far the left knuckle turns before the trapezoid's dead point (where the
    four-bar angle equation has no solution), by bisection. */
-static double dead_point(const sim_chassis_def *c, int sign)
+static double dead_point(const world_chassis_def *c, int sign)
 {
     double lo = 0, hi = M_PI / 2;
     for (int i = 0; i < 60; i++) {
@@ -317,33 +317,33 @@ static void test_steering_stops(void **state)
     (void)state;
     const double rotors[] = {-1, 1e-8};
     for (size_t k = 0; k < 2; k++) {
-        sim_world w;
+        world_db w;
         world_flat(&w, 1, 0.8);
-        sim_robot_type *t = &w.types[0];
+        world_robot_type *t = &w.types[0];
         if (rotors[k] > 0)
             t->steer_motor.rotor_inertia = rotors[k];
-        const sim_chassis_def *c = &t->chassis;
+        const world_chassis_def *c = &t->chassis;
         double left_stop = fmin(c->max_steer_angle, dead_point(c, 1) - 3 * DEG);
         double right_stop = fmin(c->max_steer_angle, dead_point(c, -1) - 3 * DEG);
         assert_true(right_stop < c->max_steer_angle); /* the default linkage locks first */
-        sim_plant_def def = sim_plant_default_def();
-        sim_plant *p = plant_new(&w, &def);
+        plant_def def = plant_default_def();
+        plant_world *p = plant_new(&w, &def);
         drive(p, 0, 0.1);
-        assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_STEER, 0.5), 0);
+        assert_int_equal(plant_set_output(p, 0, WORLD_AXIS_STEER, 0.5), 0);
         run(p, 1.5);
-        sim_robot_state s = state_of(p, 0);
+        plant_robot_state s = state_of(p, 0);
         print_message("stops: left %.3f deg (expected %.3f)", s.steer_left / DEG, left_stop / DEG);
         assert_true(fabs(s.steer_left - left_stop) < 0.3 * DEG);
-        assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_STEER, -0.5), 0);
+        assert_int_equal(plant_set_output(p, 0, WORLD_AXIS_STEER, -0.5), 0);
         run(p, 1.5);
         s = state_of(p, 0);
         print_message(", right %.3f deg (expected %.3f)\n", s.steer_left / DEG, -right_stop / DEG);
         assert_true(fabs(s.steer_left + right_stop) < 0.3 * DEG);
         double ticks = t->steer_motor.gear_ratio * s.steer_left / (2 * M_PI) *
                        t->steer_motor.encoder_ticks;
-        assert_true(fabs(s.encoder[SIM_AXIS_STEER] - floor(ticks + 0.5)) < 0.5);
-        sim_plant_destroy(p);
-        sim_world_free(&w);
+        assert_true(fabs(s.encoder[WORLD_AXIS_STEER] - floor(ticks + 0.5)) < 0.5);
+        plant_destroy(p);
+        world_free(&w);
     }
 }
 
@@ -351,25 +351,25 @@ static void test_steering_stops(void **state)
 static void test_turning_radius(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 1, 0.8);
-    const sim_robot_type *t = &w.types[0];
+    const world_robot_type *t = &w.types[0];
     const double angles[] = {12 * DEG, -12 * DEG, 25 * DEG};
     for (size_t k = 0; k < sizeof angles / sizeof angles[0]; k++) {
-        sim_plant_def def = sim_plant_default_def();
-        sim_plant *p = plant_new(&w, &def);
+        plant_def def = plant_default_def();
+        plant_world *p = plant_new(&w, &def);
         drive(p, 0, 0.1);
         for (int i = 0; i < 2000; i++) {
             steer_hold(p, 0, &t->steer_motor, angles[k]);
             step(p);
         }
         /* Arc length over heading change while the motor angle is held. */
-        sim_robot_state s0 = state_of(p, 0), prev = s0;
+        plant_robot_state s0 = state_of(p, 0), prev = s0;
         double arc = 0;
         for (int i = 0; i < 4000; i++) {
             steer_hold(p, 0, &t->steer_motor, angles[k]);
             step(p);
-            sim_robot_state s = state_of(p, 0);
+            plant_robot_state s = state_of(p, 0);
             arc += hypot(s.x - prev.x, s.y - prev.y);
             prev = s;
         }
@@ -382,37 +382,37 @@ static void test_turning_radius(void **state)
                       geometric);
         assert_true(fabs(measured - geometric) < 0.03 * geometric);
         assert_true(turn * angles[k] > 0); /* turns the way it steers */
-        sim_plant_destroy(p);
+        plant_destroy(p);
     }
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /* Full torque spins the wheels on oil, barely slips on concrete. */
 static void test_slip(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_file(&w, FIXTURE("plant_oil.yaml"));
-    int dry = sim_world_find_robot(&w, "dry"), oily = sim_world_find_robot(&w, "oily");
-    int oil = sim_world_find_material(&w, "oil"), concrete = sim_world_find_material(&w, "concrete");
+    int dry = world_find_robot(&w, "dry"), oily = world_find_robot(&w, "oily");
+    int oil = world_find_material(&w, "oil"), concrete = world_find_material(&w, "concrete");
     assert_true(dry >= 0 && oily >= 0 && oil >= 0 && concrete >= 0);
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p = plant_new(&w, &def);
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
     drive(p, dry, 1.0);
     drive(p, oily, 1.0);
     double oily_min = 1, dry_max = 0;
     int dry_samples = 0;
     for (int i = 0; i < 1000; i++) {
         step(p);
-        sim_robot_state so = state_of(p, oily), sd = state_of(p, dry);
-        assert_int_equal(so.wheel_material[SIM_WHEEL_RL], oil);
-        assert_int_equal(sd.wheel_material[SIM_WHEEL_RL], concrete);
+        plant_robot_state so = state_of(p, oily), sd = state_of(p, dry);
+        assert_int_equal(so.wheel_material[PLANT_WHEEL_RL], oil);
+        assert_int_equal(sd.wheel_material[PLANT_WHEEL_RL], concrete);
         if (i >= 100)
-            for (int k = SIM_WHEEL_RL; k <= SIM_WHEEL_RR; k++)
+            for (int k = PLANT_WHEEL_RL; k <= PLANT_WHEEL_RR; k++)
                 oily_min = fmin(oily_min, so.slip[k]);
         if (sd.v > 0.2) {
             dry_samples++;
-            for (int k = SIM_WHEEL_RL; k <= SIM_WHEEL_RR; k++)
+            for (int k = PLANT_WHEEL_RL; k <= PLANT_WHEEL_RR; k++)
                 dry_max = fmax(dry_max, fabs(sd.slip[k]));
         }
     }
@@ -421,20 +421,20 @@ static void test_slip(void **state)
     assert_true(dry_samples > 800);
     assert_true(dry_max < 0.02);
     /* Traction on oil is capped by Coulomb: mu N per wheel. */
-    sim_robot_state so = state_of(p, oily);
+    plant_robot_state so = state_of(p, oily);
     double mu = w.materials[oil].friction;
-    for (int k = SIM_WHEEL_RL; k <= SIM_WHEEL_RR; k++)
+    for (int k = PLANT_WHEEL_RL; k <= PLANT_WHEEL_RR; k++)
         assert_true(fabs(so.wheel_traction[k] - mu * so.wheel_load[k]) < 0.02 * mu * so.wheel_load[k]);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    plant_destroy(p);
+    world_free(&w);
 }
 
 /* Front corners' penetration into the wall whose face is at x = face. */
-static double penetration(const sim_robot_state *s, const sim_robot_type *t, double face)
+static double penetration(const plant_robot_state *s, const world_robot_type *t, double face)
 {
     double worst = -INFINITY;
     for (int i = 0; i < t->shape.n; i++) {
-        sim_vec2 v = t->shape.v[i];
+        world_vec2 v = t->shape.v[i];
         double x = s->x + cos(s->yaw) * v.x - sin(s->yaw) * v.y;
         worst = fmax(worst, x - face);
     }
@@ -444,23 +444,23 @@ static double penetration(const sim_robot_state *s, const sim_robot_type *t, dou
 /* Ten seconds of full torque into a wall: front bumper, shallow, finite. */
 static void wall_push(const char *fixture)
 {
-    sim_world w;
+    world_db w;
     world_file(&w, fixture);
-    const sim_robot_type *t = &w.types[w.robots[0].type];
+    const world_robot_type *t = &w.types[w.robots[0].type];
     double face = w.obstacles[0].shape.v[0].x;
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p = plant_new(&w, &def);
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
     drive(p, 0, 1.0);
     double deepest = -INFINITY;
     int pushing = 0;
     for (int i = 0; i < 11000; i++) {
         step(p);
-        sim_robot_state s = state_of(p, 0);
-        assert_true(isfinite(s.x) && isfinite(s.v) && isfinite(s.bumper_force[SIM_ZONE_FRONT]));
+        plant_robot_state s = state_of(p, 0);
+        assert_true(isfinite(s.x) && isfinite(s.v) && isfinite(s.bumper_force[WORLD_ZONE_FRONT]));
         deepest = fmax(deepest, penetration(&s, t, face));
         if (i >= 1000) {
-            assert_true(s.bumper[SIM_ZONE_FRONT]);
-            assert_false(s.bumper[SIM_ZONE_REAR] || s.bumper[SIM_ZONE_LEFT] || s.bumper[SIM_ZONE_RIGHT]);
+            assert_true(s.bumper[WORLD_ZONE_FRONT]);
+            assert_false(s.bumper[WORLD_ZONE_REAR] || s.bumper[WORLD_ZONE_LEFT] || s.bumper[WORLD_ZONE_RIGHT]);
             pushing++;
         }
     }
@@ -468,15 +468,15 @@ static void wall_push(const char *fixture)
     print_message("deepest penetration %.2f mm\n", deepest * 1e3);
     assert_true(deepest > 0 && deepest < 0.01);
     /* At rest against the wall, the wall's push balances the floor's. */
-    sim_robot_state s = state_of(p, 0);
+    plant_robot_state s = state_of(p, 0);
     double traction = 0;
-    for (int k = 0; k < SIM_WHEELS; k++)
+    for (int k = 0; k < PLANT_WHEELS; k++)
         traction += s.wheel_traction[k];
     assert_true(traction > 100);
-    assert_true(fabs(s.bumper_force[SIM_ZONE_FRONT] - traction) < 0.02 * traction);
+    assert_true(fabs(s.bumper_force[WORLD_ZONE_FRONT] - traction) < 0.02 * traction);
     assert_true(fabs(s.v) < 1e-3);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    plant_destroy(p);
+    world_free(&w);
 }
 
 static void test_wall_push(void **state)
@@ -496,65 +496,65 @@ static void test_wall_push_concave(void **state)
 static void test_carts_collide(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 2, 0.8);
     w.robots[1].x = 2.2;
     w.robots[1].y = 0;
     w.robots[1].yaw = M_PI;
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p = plant_new(&w, &def);
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
     drive(p, 0, 0.4);
     drive(p, 1, 0.4);
     run(p, 3.0);
-    sim_robot_state a = state_of(p, 0), b = state_of(p, 1);
-    assert_true(a.bumper[SIM_ZONE_FRONT] && b.bumper[SIM_ZONE_FRONT]);
-    assert_false(a.bumper[SIM_ZONE_REAR] || b.bumper[SIM_ZONE_REAR]);
-    assert_true(a.bumper_force[SIM_ZONE_FRONT] > 50);
-    assert_true(fabs(a.bumper_force[SIM_ZONE_FRONT] - b.bumper_force[SIM_ZONE_FRONT]) < 1e-9);
+    plant_robot_state a = state_of(p, 0), b = state_of(p, 1);
+    assert_true(a.bumper[WORLD_ZONE_FRONT] && b.bumper[WORLD_ZONE_FRONT]);
+    assert_false(a.bumper[WORLD_ZONE_REAR] || b.bumper[WORLD_ZONE_REAR]);
+    assert_true(a.bumper_force[WORLD_ZONE_FRONT] > 50);
+    assert_true(fabs(a.bumper_force[WORLD_ZONE_FRONT] - b.bumper_force[WORLD_ZONE_FRONT]) < 1e-9);
     /* Symmetric push: they meet in the middle, 1.6 m of outline between them. */
     assert_true(fabs(0.5 * (a.x + b.x) - 1.1) < 0.01);
     assert_true(b.x - a.x > 1.6 - 0.01 && b.x - a.x < 1.6 + 0.01);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    plant_destroy(p);
+    world_free(&w);
 }
 
 /* A larger rear wheel radius in the plant drives faster at the same motor speed. */
 static void test_override_radius(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 2, 1.0);
-    sim_plant_override ov[2] = {sim_plant_override_none(), sim_plant_override_none()};
+    plant_override ov[2] = {plant_override_none(), plant_override_none()};
     ov[1].rear_left_wheel_radius = 0.12;
     ov[1].rear_right_wheel_radius = 0.12;
-    sim_plant_def def = sim_plant_default_def();
+    plant_def def = plant_default_def();
     def.overrides = ov;
-    sim_plant *p = plant_new(&w, &def);
+    plant_world *p = plant_new(&w, &def);
     drive(p, 0, 0.5);
     drive(p, 1, 0.5);
     run(p, 5.0);
-    sim_robot_state a = state_of(p, 0), b = state_of(p, 1);
+    plant_robot_state a = state_of(p, 0), b = state_of(p, 1);
     double g = w.types[0].drive_motor.gear_ratio;
     double ra = w.types[0].chassis.rear_left_wheel_radius, rb = 0.12;
     /* v = r w_motor / G for each, and the motors turn alike. */
-    assert_true(fabs(a.v - ra * a.motor_speed[SIM_AXIS_LEFT] / g) < 0.01 * a.v);
-    assert_true(fabs(b.v - rb * b.motor_speed[SIM_AXIS_LEFT] / g) < 0.01 * b.v);
-    assert_true(fabs(a.motor_speed[SIM_AXIS_LEFT] - b.motor_speed[SIM_AXIS_LEFT]) <
-                0.02 * a.motor_speed[SIM_AXIS_LEFT]);
+    assert_true(fabs(a.v - ra * a.motor_speed[WORLD_AXIS_LEFT] / g) < 0.01 * a.v);
+    assert_true(fabs(b.v - rb * b.motor_speed[WORLD_AXIS_LEFT] / g) < 0.01 * b.v);
+    assert_true(fabs(a.motor_speed[WORLD_AXIS_LEFT] - b.motor_speed[WORLD_AXIS_LEFT]) <
+                0.02 * a.motor_speed[WORLD_AXIS_LEFT]);
     assert_true(b.v > 1.15 * a.v);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    plant_destroy(p);
+    world_free(&w);
 }
 
 /* The same inputs give bit-identical trajectories, even interleaved. */
 static void test_deterministic(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_file(&w, FIXTURE("plant_wall.yaml"));
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p[2] = {plant_new(&w, &def), plant_new(&w, &def)};
-    const sim_motor_def *m = &w.types[0].steer_motor;
+    plant_def def = plant_default_def();
+    plant_world *p[2] = {plant_new(&w, &def), plant_new(&w, &def)};
+    const world_motor_def *m = &w.types[0].steer_motor;
     for (int i = 0; i < 4000; i++) {
         double t = i * 0.001;
         for (int k = 0; k < 2; k++) {
@@ -562,7 +562,7 @@ static void test_deterministic(void **state)
             steer_hold(p[k], 0, m, 20 * DEG * sin(3 * t));
             step(p[k]);
         }
-        sim_robot_state a = state_of(p[0], 0), b = state_of(p[1], 0);
+        plant_robot_state a = state_of(p[0], 0), b = state_of(p[1], 0);
         const double va[] = {a.x, a.y, a.yaw, a.z, a.v, a.omega, a.steer_left, a.steer_right,
                              a.wheel_speed[0], a.wheel_speed[1], a.wheel_speed[2], a.wheel_speed[3],
                              a.motor_current[0], a.motor_current[2], a.bumper_force[0]};
@@ -573,26 +573,26 @@ static void test_deterministic(void **state)
         assert_memory_equal(a.encoder, b.encoder, sizeof a.encoder);
     }
     /* It did steer, and reach the wall on the way. */
-    sim_robot_state a = state_of(p[0], 0);
-    assert_true(a.bumper[SIM_ZONE_FRONT] && fabs(a.yaw) > 1 * DEG);
-    sim_plant_destroy(p[0]);
-    sim_plant_destroy(p[1]);
-    sim_world_free(&w);
+    plant_robot_state a = state_of(p[0], 0);
+    assert_true(a.bumper[WORLD_ZONE_FRONT] && fabs(a.yaw) > 1 * DEG);
+    plant_destroy(p[0]);
+    plant_destroy(p[1]);
+    world_free(&w);
 }
 
 /* A runaway is an error naming the robot and the time, and stays one. */
 static void test_blow_up_reported(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 1, 1.0);
-    sim_plant_def def = sim_plant_default_def();
+    plant_def def = plant_default_def();
     def.max_speed = 0.3;
-    sim_plant *p = plant_new(&w, &def);
+    plant_world *p = plant_new(&w, &def);
     drive(p, 0, 1.0);
     char err[512] = "";
     int i, rc = 0;
-    for (i = 0; i < 2000 && !(rc = sim_plant_step(p, err, sizeof err)); i++)
+    for (i = 0; i < 2000 && !(rc = plant_step(p, err, sizeof err)); i++)
         ;
     assert_int_equal(rc, -1);
     assert_non_null(strstr(err, "robot 'cart0' blew up at t = "));
@@ -600,10 +600,10 @@ static void test_blow_up_reported(void **state)
     double t = atof(strstr(err, "t = ") + 4);
     assert_true(fabs(t - (i + 1) * 0.001) < 1e-9 && t < 1.0);
     char again[512] = "";
-    assert_int_equal(sim_plant_step(p, again, sizeof again), -1);
+    assert_int_equal(plant_step(p, again, sizeof again), -1);
     assert_string_equal(err, again);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    plant_destroy(p);
+    world_free(&w);
 }
 
 /* NaN and infinity are refused at every entry. */
@@ -615,28 +615,28 @@ static void test_blow_up_reported(void **state)
 static void test_output_time_weighted(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 1, 1.0);
-    const sim_robot_type *t = &w.types[0];
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p = plant_new(&w, &def);
-    double t0 = sim_plant_time(p);
-    assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_LEFT, 0.8), 0);
-    assert_int_equal(sim_plant_set_output_at(p, 0, SIM_AXIS_LEFT, 0.2, t0 + 0.25e-3), 0);
+    const world_robot_type *t = &w.types[0];
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
+    double t0 = plant_time(p);
+    assert_int_equal(plant_set_output(p, 0, WORLD_AXIS_LEFT, 0.8), 0);
+    assert_int_equal(plant_set_output_at(p, 0, WORLD_AXIS_LEFT, 0.2, t0 + 0.25e-3), 0);
     /* A time before the step counts as its start. */
-    assert_int_equal(sim_plant_set_output_at(p, 0, SIM_AXIS_RIGHT, -0.4, t0 - 1.0), 0);
+    assert_int_equal(plant_set_output_at(p, 0, WORLD_AXIS_RIGHT, -0.4, t0 - 1.0), 0);
     step(p);
-    sim_robot_state s = state_of(p, 0);
-    assert_true(fabs(s.motor_output[SIM_AXIS_LEFT] - (0.8 * 0.25 + 0.2 * 0.75)) < 1e-12);
-    assert_true(fabs(s.motor_output[SIM_AXIS_RIGHT] + 0.4) < 1e-12);
+    plant_robot_state s = state_of(p, 0);
+    assert_true(fabs(s.motor_output[WORLD_AXIS_LEFT] - (0.8 * 0.25 + 0.2 * 0.75)) < 1e-12);
+    assert_true(fabs(s.motor_output[WORLD_AXIS_RIGHT] + 0.4) < 1e-12);
     /* The last input holds over the next step. */
     step(p);
-    assert_true(fabs(state_of(p, 0).motor_output[SIM_AXIS_LEFT] - 0.2) < 1e-12);
+    assert_true(fabs(state_of(p, 0).motor_output[WORLD_AXIS_LEFT] - 0.2) < 1e-12);
     for (int i = 0; i < 6000; i++) {
-        double now = sim_plant_time(p);
-        for (int a = SIM_AXIS_LEFT; a <= SIM_AXIS_RIGHT; a++) {
-            assert_int_equal(sim_plant_set_output_at(p, 0, a, 1.0, now), 0);
-            assert_int_equal(sim_plant_set_output_at(p, 0, a, 0.0, now + 0.5e-3), 0);
+        double now = plant_time(p);
+        for (int a = WORLD_AXIS_LEFT; a <= WORLD_AXIS_RIGHT; a++) {
+            assert_int_equal(plant_set_output_at(p, 0, a, 1.0, now), 0);
+            assert_int_equal(plant_set_output_at(p, 0, a, 0.0, now + 0.5e-3), 0);
         }
         step(p);
     }
@@ -644,74 +644,74 @@ static void test_output_time_weighted(void **state)
     double vss = steady_wheel_speed(&t->drive_motor, 0.5) * t->chassis.rear_left_wheel_radius;
     print_message("switched full/none: %.5f m/s, steady speed at 0.5 %.5f m/s\n", s.v, vss);
     assert_true(fabs(s.v - vss) < 0.03 * vss);
-    assert_true(fabs(s.motor_output[SIM_AXIS_LEFT] - 0.5) < 1e-12);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    assert_true(fabs(s.motor_output[WORLD_AXIS_LEFT] - 0.5) < 1e-12);
+    plant_destroy(p);
+    world_free(&w);
 }
 
 static void test_refuses_non_finite(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 1, 1.0);
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p = plant_new(&w, &def);
-    assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_LEFT, 0.25), 0);
-    assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_LEFT, NAN), -1);
-    assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_LEFT, INFINITY), -1);
-    assert_int_equal(sim_plant_set_output(p, 0, SIM_AXIS_STEER, 7.0), 0); /* clamped */
-    assert_int_equal(sim_plant_set_output_at(p, 0, SIM_AXIS_LEFT, 0.5, NAN), -1);
-    assert_int_equal(sim_plant_set_output_at(p, 0, SIM_AXIS_LEFT, NAN, 0), -1);
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
+    assert_int_equal(plant_set_output(p, 0, WORLD_AXIS_LEFT, 0.25), 0);
+    assert_int_equal(plant_set_output(p, 0, WORLD_AXIS_LEFT, NAN), -1);
+    assert_int_equal(plant_set_output(p, 0, WORLD_AXIS_LEFT, INFINITY), -1);
+    assert_int_equal(plant_set_output(p, 0, WORLD_AXIS_STEER, 7.0), 0); /* clamped */
+    assert_int_equal(plant_set_output_at(p, 0, WORLD_AXIS_LEFT, 0.5, NAN), -1);
+    assert_int_equal(plant_set_output_at(p, 0, WORLD_AXIS_LEFT, NAN, 0), -1);
     /* The state shows the output held over the last step. */
-    assert_true(state_of(p, 0).motor_output[SIM_AXIS_LEFT] == 0.0);
+    assert_true(state_of(p, 0).motor_output[WORLD_AXIS_LEFT] == 0.0);
     step(p);
-    assert_true(state_of(p, 0).motor_output[SIM_AXIS_LEFT] == 0.25);
-    assert_true(state_of(p, 0).motor_output[SIM_AXIS_STEER] == 1.0);
-    assert_int_equal(sim_plant_place(p, 0, NAN, 0, 0), -1);
-    assert_int_equal(sim_plant_place(p, 0, 0, 0, -INFINITY), -1);
-    sim_plant_destroy(p);
+    assert_true(state_of(p, 0).motor_output[WORLD_AXIS_LEFT] == 0.25);
+    assert_true(state_of(p, 0).motor_output[WORLD_AXIS_STEER] == 1.0);
+    assert_int_equal(plant_place(p, 0, NAN, 0, 0), -1);
+    assert_int_equal(plant_place(p, 0, 0, 0, -INFINITY), -1);
+    plant_destroy(p);
 
     char err[512] = "";
     def.dt = NAN;
-    assert_null(sim_plant_create(&w, &def, err, sizeof err));
+    assert_null(plant_create(&w, &def, err, sizeof err));
     assert_non_null(strstr(err, "dt"));
-    def = sim_plant_default_def();
-    sim_plant_override ov = sim_plant_override_none();
+    def = plant_default_def();
+    plant_override ov = plant_override_none();
     ov.wheelbase = INFINITY;
     def.overrides = &ov;
-    assert_null(sim_plant_create(&w, &def, err, sizeof err));
+    assert_null(plant_create(&w, &def, err, sizeof err));
     assert_non_null(strstr(err, "wheelbase"));
-    ov = sim_plant_override_none();
+    ov = plant_override_none();
     ov.rear_left_wheel_radius = -0.1;
-    assert_null(sim_plant_create(&w, &def, err, sizeof err));
+    assert_null(plant_create(&w, &def, err, sizeof err));
     assert_non_null(strstr(err, "rear_left_wheel_radius"));
     assert_non_null(strstr(err, "cart0"));
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /* Placing a cart by hand: at the pose, at rest, counts kept. */
 static void test_place(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_flat(&w, 1, 1.0);
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p = plant_new(&w, &def);
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
     drive(p, 0, 0.4);
     run(p, 1.0);
     drive(p, 0, 0.0);
-    sim_robot_state before = state_of(p, 0);
-    assert_int_equal(sim_plant_place(p, 0, 3.0, -2.0, 90 * DEG), 0);
-    sim_robot_state s = state_of(p, 0);
+    plant_robot_state before = state_of(p, 0);
+    assert_int_equal(plant_place(p, 0, 3.0, -2.0, 90 * DEG), 0);
+    plant_robot_state s = state_of(p, 0);
     assert_true(fabs(s.x - 3.0) < 1e-9 && fabs(s.y + 2.0) < 1e-9);
     assert_true(fabs(s.yaw - 90 * DEG) < 1e-9 && s.v == 0 && s.wheel_speed[0] == 0);
     assert_memory_equal(s.encoder, before.encoder, sizeof s.encoder);
     run(p, 0.5);
     s = state_of(p, 0);
     assert_true(hypot(s.x - 3.0, s.y + 2.0) < 2e-3);
-    assert_int_equal(sim_plant_robot_count(p), 1);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    assert_int_equal(plant_robot_count(p), 1);
+    plant_destroy(p);
+    world_free(&w);
 }
 
 int main(void)

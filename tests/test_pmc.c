@@ -18,17 +18,18 @@
 
 #include <cmocka.h>
 
-#include "pmc/pmc.h"
-#include "sim/plant.h"
-#include "tests/support.h"
-#include "sim/world.h"
+#include "pmc.h"
+#include "sim.h"
+#include "plant.h"
+#include "support.h"
+#include "world.h"
 
 /* --- a world with one cart, and the scheduler's loop ----------------------- */
 
 typedef struct rig {
-    sim_world world;
-    sim_plant *plant;
-    pmc_plant_link link;
+    world_db world;
+    plant_world *plant;
+    sim_pmc_link link;
     pmc_board *board;
     int64_t samples;   /* servo samples taken */
     int64_t steps;     /* physics steps taken */
@@ -41,15 +42,15 @@ typedef struct rig {
 static void rig_init_def(rig *r, bool wall, const pmc_sim_def *bdef)
 {
     memset(r, 0, sizeof *r);
-    test_flat_world(&r->world, "pmc-test", 1.0, (sim_vec2){-5.0, -5.0}, (sim_vec2){20.0, 5.0},
+    test_flat_world(&r->world, "pmc-test", 1.0, (world_vec2){-5.0, -5.0}, (world_vec2){20.0, 5.0},
                     wall);
     char err[256] = "";
-    sim_plant_def pdef = sim_plant_default_def();
-    r->plant = sim_plant_create(&r->world, &pdef, err, sizeof err);
+    plant_def pdef = plant_default_def();
+    r->plant = plant_create(&r->world, &pdef, err, sizeof err);
     if (!r->plant)
         fail_msg("plant: %s", err);
-    r->link = (pmc_plant_link){.plant = r->plant, .robot = 0};
-    pmc_sim_io io = pmc_sim_plant_io(&r->link);
+    r->link = (sim_pmc_link){.plant = r->plant, .robot = 0};
+    pmc_sim_io io = sim_pmc_plant_io(&r->link);
     r->board = pmc_sim_create(bdef, &io);
     assert_non_null(r->board);
     r->period_ns = llround(pmc_sample_period(r->board) * 1e9);
@@ -58,15 +59,15 @@ static void rig_init_def(rig *r, bool wall, const pmc_sim_def *bdef)
 
 static void rig_init(rig *r, bool wall)
 {
-    pmc_sim_def bdef = pmc_sim_def_from_robot(&(sim_pmc_def){.clock_hz = 8e6, .dac_bits = 12});
+    pmc_sim_def bdef = sim_pmc_def_from_robot(&(world_pmc_def){.clock_hz = 8e6, .dac_bits = 12});
     rig_init_def(r, wall, &bdef);
 }
 
 static void rig_free(rig *r)
 {
     pmc_sim_destroy(r->board);
-    sim_plant_destroy(r->plant);
-    sim_world_free(&r->world);
+    plant_destroy(r->plant);
+    world_free(&r->world);
 }
 
 /* One servo sample at time samples x T, after the physics steps due by then,
@@ -75,7 +76,7 @@ static void rig_sample(rig *r)
 {
     char err[256] = "";
     while ((r->steps + 1) * r->dt_ns <= r->samples * r->period_ns) {
-        if (sim_plant_step(r->plant, err, sizeof err))
+        if (plant_step(r->plant, err, sizeof err))
             fail_msg("plant: %s", err);
         r->steps++;
     }
@@ -91,7 +92,7 @@ static void rig_run(rig *r, double seconds)
         rig_sample(r);
 }
 
-static const sim_robot_type *cart_type(const rig *r)
+static const world_robot_type *cart_type(const rig *r)
 {
     return &r->world.types[0];
 }
@@ -99,7 +100,7 @@ static const sim_robot_type *cart_type(const rig *r)
 /* Encoder ticks per metre travelled by a rear wheel, from the robot type. */
 static double ticks_per_m(const rig *r)
 {
-    const sim_robot_type *t = cart_type(r);
+    const world_robot_type *t = cart_type(r);
     return t->drive_motor.encoder_ticks * t->drive_motor.gear_ratio /
            (2.0 * M_PI * t->chassis.rear_left_wheel_radius);
 }
@@ -121,11 +122,11 @@ static uint8_t status(const rig *r, int axis)
 /* The robot type's filters and error limit, and the steering held straight. */
 static void rig_configure(rig *r, bool stop_on_error)
 {
-    assert_int_equal(pmc_sim_configure(r->board, &cart_type(r)->pmc, stop_on_error), PMC_OK);
+    assert_int_equal(sim_pmc_configure(r->board, &cart_type(r)->pmc, stop_on_error), PMC_OK);
     pmc_trajectory hold = {.mode = PMC_MODE_POSITION, .acceleration = 1e5,
                            .velocity = 1e4, .position = 0};
-    assert_int_equal(pmc_load_trajectory(r->board, SIM_AXIS_STEER, &hold), PMC_OK);
-    assert_int_equal(pmc_start(r->board, 1u << SIM_AXIS_STEER), PMC_OK);
+    assert_int_equal(pmc_load_trajectory(r->board, WORLD_AXIS_STEER, &hold), PMC_OK);
+    assert_int_equal(pmc_start(r->board, 1u << WORLD_AXIS_STEER), PMC_OK);
 }
 
 
@@ -465,8 +466,8 @@ static void test_position_trapezoid(void **state)
         assert_true(v == 0.0);
     }
     /* Ground truth: the cart went 1 m straight ahead. */
-    sim_robot_state s;
-    sim_plant_state(r.plant, 0, &s);
+    plant_robot_state s;
+    plant_state(r.plant, 0, &s);
     assert_true(fabs(s.x - 1.0) < 0.02);
     assert_true(fabs(s.y) < 0.02);
     rig_free(&r);
@@ -490,7 +491,7 @@ static void test_velocity_mode(void **state)
 
     int32_t reg;
     assert_int_equal(pmc_velocity_to_register(r.board, v, &reg), PMC_OK);
-    const sim_motor_def *m = &cart_type(&r)->drive_motor;
+    const world_motor_def *m = &cart_type(&r)->drive_motor;
     const double wheel_rad_s_to_ticks = m->gear_ratio * m->encoder_ticks / (2.0 * M_PI);
     for (int w = 0; w < 20; w++) {
         int32_t p0[2], p1[2];
@@ -499,15 +500,15 @@ static void test_velocity_mode(void **state)
         const int64_t n = (int64_t)(0.1 / T);
         for (int64_t k = 0; k < n; k++)
             rig_sample(&r);
-        sim_robot_state s;
-        sim_plant_state(r.plant, 0, &s);
+        plant_robot_state s;
+        plant_state(r.plant, 0, &s);
         for (int ax = 0; ax < 2; ax++) {
             assert_int_equal(pmc_read_position(r.board, ax, &p1[ax]), PMC_OK);
             assert_int_equal(regs(&r, ax).desired_velocity, reg);
             /* Encoder rate over 0.1 s and the true wheel speed now, within 1 %. */
             double rate = (p1[ax] - p0[ax]) / (n * T);
             assert_true(fabs(rate / v - 1.0) < 0.01);
-            double truth = s.wheel_speed[ax == 0 ? SIM_WHEEL_RL : SIM_WHEEL_RR] * wheel_rad_s_to_ticks;
+            double truth = s.wheel_speed[ax == 0 ? PLANT_WHEEL_RL : PLANT_WHEEL_RR] * wheel_rad_s_to_ticks;
             assert_true(fabs(truth / v - 1.0) < 0.01);
             /* RDRV is one sample's count: whole counts per 256 us, 13 or 14
                around the 13.04 commanded. */
@@ -554,10 +555,10 @@ static void test_blocked_axis(void **state)
     assert_true(k > 0);
     /* 0.2 m to the wall at 0.2 m/s: not before a second has passed. */
     assert_true(k * T > 1.0);
-    sim_robot_state s;
-    sim_plant_state(r.plant, 0, &s);
+    plant_robot_state s;
+    plant_state(r.plant, 0, &s);
     assert_true(s.x < 0.2 + 0.01);
-    assert_true(s.bumper[SIM_ZONE_FRONT]);
+    assert_true(s.bumper[WORLD_ZONE_FRONT]);
     pmc_sim_registers g = regs(&r, 0);
     assert_true(abs(g.position_error) > limit);
     assert_false(g.servo_on);
@@ -572,8 +573,8 @@ static void test_blocked_axis(void **state)
     assert_true(u == 0.0);
     /* Off it stays: the amplifier gets 0 and the set-point follows the motor. */
     rig_run(&r, 0.2);
-    sim_plant_state(r.plant, 0, &s);
-    assert_true(s.motor_output[SIM_AXIS_LEFT] == 0.0);
+    plant_state(r.plant, 0, &s);
+    assert_true(s.motor_output[WORLD_AXIS_LEFT] == 0.0);
     g = regs(&r, 0);
     assert_int_equal(g.position_error, 0);
     assert_int_equal(g.desired_position, g.actual_position);
@@ -826,8 +827,8 @@ static void test_reset(void **state)
     }
     /* The amplifiers got 0 at once; the cart rolls out with the motors off. */
     rig_run(&r, 0.01);
-    sim_robot_state s;
-    sim_plant_state(r.plant, 0, &s);
+    plant_robot_state s;
+    plant_state(r.plant, 0, &s);
     for (int ax = 0; ax < 3; ax++)
         assert_true(s.motor_output[ax] == 0.0);
     assert_true(regs(&r, 0).actual_position != 0); /* counting from the reset */
@@ -989,7 +990,7 @@ static bool run_to_index(rig *r, int axis, double max_s)
 static void test_index_pulse(void **state)
 {
     (void)state;
-    pmc_sim_def bdef = pmc_sim_def_from_robot(&(sim_pmc_def){.clock_hz = 8e6, .dac_bits = 12});
+    pmc_sim_def bdef = sim_pmc_def_from_robot(&(world_pmc_def){.clock_hz = 8e6, .dac_bits = 12});
     bdef.index_period[0] = 2000; /* axis 1 has no index channel */
     rig r;
     rig_init_def(&r, false, &bdef);
@@ -1052,7 +1053,7 @@ static void test_index_pulse(void **state)
 
 /* --- determinism ----------------------------------------------------------------- */
 
-static void script(rig *r, pmc_sim_registers out[3], sim_robot_state *s)
+static void script(rig *r, pmc_sim_registers out[3], plant_robot_state *s)
 {
     const double tpm = ticks_per_m(r);
     rig_configure(r, true);
@@ -1065,7 +1066,7 @@ static void script(rig *r, pmc_sim_registers out[3], sim_robot_state *s)
     rig_run(r, 1.5);
     for (int ax = 0; ax < 3; ax++)
         regs_into(r, ax, &out[ax]);
-    sim_plant_state(r->plant, 0, s);
+    plant_state(r->plant, 0, s);
 }
 
 static void test_deterministic(void **state)
@@ -1073,7 +1074,7 @@ static void test_deterministic(void **state)
     (void)state;
     rig r1, r2;
     pmc_sim_registers g1[3], g2[3];
-    sim_robot_state s1, s2;
+    plant_robot_state s1, s2;
     rig_init(&r1, false);
     script(&r1, g1, &s1);
     rig_free(&r1);

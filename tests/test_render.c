@@ -23,15 +23,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "render/render.h"
-#include "sensors/sensors.h"
-#include "sim/world.h"
+#include "render.h"
+#include "sensors.h"
+#include "world.h"
 
 #define FIXTURE MARIE_SOURCE_DIR "/tests/fixtures/render_world.yaml"
 #define GOLDEN_DIR MARIE_SOURCE_DIR "/tests/golden"
 
 /* What every test shares: the fixture world, its sensors sampled once at t = 0 with seed 1. */
-static sim_world world;
+static world_db world;
 static sensors_scene *scene;
 static sensors_sim *sens;
 static render_robot_state states[2];
@@ -42,7 +42,7 @@ static int setup(void **state)
 {
     (void)state;
     char err[1024];
-    if (sim_world_load(FIXTURE, &world, err, sizeof err)) {
+    if (world_load(FIXTURE, &world, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
         return -1;
     }
@@ -73,7 +73,7 @@ static int teardown(void **state)
     int rc = system(cmd);
     sensors_sim_destroy(sens);
     sensors_scene_destroy(scene);
-    sim_world_free(&world);
+    world_free(&world);
     return rc;
 }
 
@@ -99,7 +99,7 @@ static render_gl first_backend(void)
     return render_gl_available(RENDER_GL_OSMESA, err, sizeof err) ? RENDER_GL_OSMESA : RENDER_GL_EGL;
 }
 
-static render_context *context(const sim_world *w, render_gl g, int width, int height)
+static render_context *context(const world_db *w, render_gl g, int width, int height)
 {
     char err[1024];
     render_def d = render_default_def();
@@ -270,7 +270,7 @@ static void test_moved_obstacle_fails(void **state)
         if (!strcmp(world.obstacles[i].name, "pillar"))
             pillar = i;
     assert_true(pillar >= 0);
-    sim_polygon *p = &world.obstacles[pillar].shape;
+    world_polygon *p = &world.obstacles[pillar].shape;
     for (int k = 0; k < p->n; k++)
         p->v[k].x += 0.5;
     render_context *rc = context(&world, first_backend(), 640, 480);

@@ -22,8 +22,7 @@
 #include <cmocka.h>
 #include <jansson.h>
 
-#include "sim/run_internal.h"
-#include "sim/sim.h"
+#include "sim.h"
 
 #define FIX MARIE_SOURCE_DIR "/tests/fixtures/"
 
@@ -60,18 +59,18 @@ static int run_scenario(const char *scenario, const char *dir, sim_run_result *r
 {
     char err[2048];
     sim_scenario sc;
-    sim_world w = {0};
+    world_db w = {0};
     if (sim_scenario_load(scenario, &sc, err, sizeof err)) {
         fail_msg("%s", err);
     }
-    if (sim_world_load(sc.world, &w, err, sizeof err) || sim_scenario_bind(&sc, &w, err, sizeof err))
+    if (world_load(sc.world, &w, err, sizeof err) || sim_scenario_bind(&sc, &w, err, sizeof err))
         fail_msg("%s", err);
     sim_run_def def = sim_run_default_def();
     def.out_dir = dir;
     int rc = sim_run(&sc, &w, &def, res, err, sizeof err);
     if (rc)
         print_message("run: %s\n", err);
-    sim_world_free(&w);
+    world_free(&w);
     sim_scenario_free(&sc);
     return rc;
 }

@@ -17,28 +17,28 @@
 #include <cmocka.h>
 #include <jansson.h>
 
-#include "sensors/sensors.h"
+#include "sensors.h"
 
 #define DEG (M_PI / 180.0)
 
 /* --- worlds built in code ------------------------------------------------- */
 
-static sim_world *world_new(void)
+static world_db *world_new(void)
 {
-    sim_world *w = calloc(1, sizeof *w);
+    world_db *w = calloc(1, sizeof *w);
     assert_non_null(w);
     snprintf(w->path, sizeof w->path, "test-world");
     snprintf(w->name, sizeof w->name, "test");
-    w->floor.min = (sim_vec2){-50, -50};
-    w->floor.max = (sim_vec2){50, 50};
+    w->floor.min = (world_vec2){-50, -50};
+    w->floor.max = (world_vec2){50, 50};
     return w;
 }
 
-static int add_material(sim_world *w, const char *name, double light)
+static int add_material(world_db *w, const char *name, double light)
 {
     w->materials = realloc(w->materials, sizeof *w->materials * (size_t)(w->nmaterials + 1));
     assert_non_null(w->materials);
-    sim_material *m = &w->materials[w->nmaterials];
+    world_material *m = &w->materials[w->nmaterials];
     memset(m, 0, sizeof *m);
     snprintf(m->name, sizeof m->name, "%s", name);
     m->light_reflectivity = light;
@@ -48,21 +48,21 @@ static int add_material(sim_world *w, const char *name, double light)
 }
 
 /* An axis-aligned box obstacle [x0, x1] x [y0, y1] x [zb, zt]. */
-static int add_box(sim_world *w, const char *name, double x0, double y0, double x1,
+static int add_box(world_db *w, const char *name, double x0, double y0, double x1,
                    double y1, double zb, double zt, int material)
 {
     w->obstacles = realloc(w->obstacles, sizeof *w->obstacles * (size_t)(w->nobstacles + 1));
     assert_non_null(w->obstacles);
-    sim_obstacle *o = &w->obstacles[w->nobstacles];
+    world_obstacle *o = &w->obstacles[w->nobstacles];
     memset(o, 0, sizeof *o);
     snprintf(o->name, sizeof o->name, "%s", name);
     o->shape.n = 4;
     o->shape.v = malloc(4 * sizeof *o->shape.v);
     assert_non_null(o->shape.v);
-    o->shape.v[0] = (sim_vec2){x0, y0};
-    o->shape.v[1] = (sim_vec2){x1, y0};
-    o->shape.v[2] = (sim_vec2){x1, y1};
-    o->shape.v[3] = (sim_vec2){x0, y1};
+    o->shape.v[0] = (world_vec2){x0, y0};
+    o->shape.v[1] = (world_vec2){x1, y0};
+    o->shape.v[2] = (world_vec2){x1, y1};
+    o->shape.v[3] = (world_vec2){x0, y1};
     o->z_bottom = zb;
     o->z_top = zt;
     o->material = material;
@@ -70,24 +70,24 @@ static int add_box(sim_world *w, const char *name, double x0, double y0, double 
 }
 
 /* The MARIE cart (outline x -0.2..0.8, y -0.3..0.3, z 0.08..0.5), no sensors. */
-static int add_type(sim_world *w, const char *name)
+static int add_type(world_db *w, const char *name)
 {
     w->types = realloc(w->types, sizeof *w->types * (size_t)(w->ntypes + 1));
     assert_non_null(w->types);
-    sim_robot_type_default(&w->types[w->ntypes]);
-    snprintf(w->types[w->ntypes].name, SIM_NAME_MAX, "%s", name);
+    world_robot_type_default(&w->types[w->ntypes]);
+    snprintf(w->types[w->ntypes].name, WORLD_NAME_MAX, "%s", name);
     return w->ntypes++;
 }
 
 /* Adds a sensor of kind k (defaults) at (x, y, z, yaw) on type t; returns it. */
-static sim_sensor_def *add_sensor(sim_world *w, int t, sim_sensor_kind k, const char *name,
+static world_sensor_def *add_sensor(world_db *w, int t, world_sensor_kind k, const char *name,
                                   double x, double y, double z, double yaw)
 {
-    sim_robot_type *ty = &w->types[t];
+    world_robot_type *ty = &w->types[t];
     ty->sensors = realloc(ty->sensors, sizeof *ty->sensors * (size_t)(ty->nsensors + 1));
     assert_non_null(ty->sensors);
-    sim_sensor_def *d = &ty->sensors[ty->nsensors++];
-    sim_sensor_default(d, k);
+    world_sensor_def *d = &ty->sensors[ty->nsensors++];
+    world_sensor_default(d, k);
     snprintf(d->name, sizeof d->name, "%s", name);
     d->x = x;
     d->y = y;
@@ -96,11 +96,11 @@ static sim_sensor_def *add_sensor(sim_world *w, int t, sim_sensor_kind k, const 
     return d;
 }
 
-static int add_robot(sim_world *w, const char *name, int type, double x, double y, double yaw)
+static int add_robot(world_db *w, const char *name, int type, double x, double y, double yaw)
 {
     w->robots = realloc(w->robots, sizeof *w->robots * (size_t)(w->nrobots + 1));
     assert_non_null(w->robots);
-    sim_robot *r = &w->robots[w->nrobots];
+    world_robot *r = &w->robots[w->nrobots];
     memset(r, 0, sizeof *r);
     snprintf(r->name, sizeof r->name, "%s", name);
     r->type = type;
@@ -112,12 +112,12 @@ static int add_robot(sim_world *w, const char *name, int type, double x, double 
 
 /* A world with its scene and sensors. */
 typedef struct rig {
-    sim_world *w;
+    world_db *w;
     sensors_scene *scene;
     sensors_sim *ss;
 } rig;
 
-static rig rig_start(sim_world *w, uint64_t seed)
+static rig rig_start(world_db *w, uint64_t seed)
 {
     char err[512] = "";
     rig r = {.w = w};
@@ -134,7 +134,7 @@ static void rig_end(rig *r)
 {
     sensors_sim_destroy(r->ss);
     sensors_scene_destroy(r->scene);
-    sim_world_free(r->w);
+    world_free(r->w);
     free(r->w);
 }
 
@@ -145,10 +145,10 @@ static void place(rig *r, int robot, double x, double y, double yaw)
 }
 
 /* A laser of fov, beams and noise at the cart's (0.5, 0, z), looking ahead. */
-static sim_sensor_def *add_laser(sim_world *w, int t, const char *name, double z, double fov,
+static world_sensor_def *add_laser(world_db *w, int t, const char *name, double z, double fov,
                                  int beams, double noise)
 {
-    sim_sensor_def *d = add_sensor(w, t, SIM_SENSOR_LASER, name, 0.5, 0.0, z, 0.0);
+    world_sensor_def *d = add_sensor(w, t, WORLD_SENSOR_LASER, name, 0.5, 0.0, z, 0.0);
     d->u.laser.fov = fov;
     d->u.laser.beams = beams;
     d->u.laser.range_noise = noise;
@@ -161,7 +161,7 @@ static sim_sensor_def *add_laser(sim_world *w, int t, const char *name, double z
 static void test_scene_cast(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     int floor = add_material(w, "floor", 0.4);
     int concrete = add_material(w, "concrete", 0.6);
     int oil = add_material(w, "oil", 0.3);
@@ -170,9 +170,9 @@ static void test_scene_cast(void **state)
     w->floor.regions = calloc(1, sizeof *w->floor.regions);
     w->floor.regions[0].material = oil;
     w->floor.regions[0].shape.n = 4;
-    w->floor.regions[0].shape.v = malloc(4 * sizeof(sim_vec2));
+    w->floor.regions[0].shape.v = malloc(4 * sizeof(world_vec2));
     memcpy(w->floor.regions[0].shape.v,
-           (sim_vec2[]){{0, -1}, {1, -1}, {1, 1}, {0, 1}}, 4 * sizeof(sim_vec2));
+           (world_vec2[]){{0, -1}, {1, -1}, {1, 1}, {0, 1}}, 4 * sizeof(world_vec2));
     add_box(w, "wall", 2.0, -5.0, 2.5, 5.0, 0.0, 2.0, concrete);
     int t = add_type(w, "cart");
     add_robot(w, "a", t, -3.0, 0.0, 0.0);
@@ -245,12 +245,12 @@ static void test_scene_cast(void **state)
 static void test_laser_wall(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int concrete = add_material(w, "concrete", 0.6);
     add_box(w, "wall", 2.0, -40.0, 2.5, 40.0, 0.0, 2.5, concrete);
     int t = add_type(w, "cart");
-    sim_sensor_def *d = add_laser(w, t, "laser", 0.3, 120 * DEG, 121, 0.0);
+    world_sensor_def *d = add_laser(w, t, "laser", 0.3, 120 * DEG, 121, 0.0);
     const double thr = d->u.laser.intensity_threshold, max_range = d->u.laser.max_range;
     add_robot(w, "a", t, -0.5, 0.0, 0.0);
     rig r = rig_start(w, 7);
@@ -258,7 +258,7 @@ static void test_laser_wall(void **state)
     sensors_sample_all(r.ss, 0.0);
     const sensors_reading *rd = sensors_get(r.ss, 0, 0);
     assert_non_null(rd);
-    assert_int_equal(rd->kind, SIM_SENSOR_LASER);
+    assert_int_equal(rd->kind, WORLD_SENSOR_LASER);
     assert_int_equal(rd->nbeams, 121);
     assert_float_equal(rd->t, 0.0, 0.0);
     assert_float_equal(rd->mount[0], 0.0, 1e-15);
@@ -300,7 +300,7 @@ static void test_laser_noise(void **state)
 {
     (void)state;
     const double sigma = 0.01;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int concrete = add_material(w, "concrete", 0.6);
     add_box(w, "wall", 2.0, -40.0, 2.5, 40.0, 0.0, 2.5, concrete);
@@ -345,7 +345,7 @@ static void test_laser_noise(void **state)
 static void test_laser_table(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int concrete = add_material(w, "concrete", 0.6);
     int wood = add_material(w, "wood", 0.5);
@@ -374,11 +374,11 @@ static void test_laser_table(void **state)
     add_box(w, "table_top", 1.5, -1.0, 2.5, 1.0, 0.70, 0.75, wood);
     add_box(w, "wall", 4.0, -40.0, 4.5, 40.0, 0.0, 2.5, concrete);
     t = add_type(w, "cart");
-    add_sensor(w, t, SIM_SENSOR_IDEAL, "low", 0.5, 0.0, 0.3, 0.0);
-    add_sensor(w, t, SIM_SENSOR_IDEAL, "high", 0.5, 0.0, 0.72, 0.0);
-    sim_sensor_def *down = add_sensor(w, t, SIM_SENSOR_IDEAL, "down", 0.5, 0.0, 0.3, 0.0);
+    add_sensor(w, t, WORLD_SENSOR_IDEAL, "low", 0.5, 0.0, 0.3, 0.0);
+    add_sensor(w, t, WORLD_SENSOR_IDEAL, "high", 0.5, 0.0, 0.72, 0.0);
+    world_sensor_def *down = add_sensor(w, t, WORLD_SENSOR_IDEAL, "down", 0.5, 0.0, 0.3, 0.0);
     down->pitch = -10 * DEG; /* meets the floor at 0.3 / sin(10 deg) = 1.728 m */
-    sim_sensor_def *shortr = add_sensor(w, t, SIM_SENSOR_IDEAL, "short", 0.5, 0.0, 0.3, 0.0);
+    world_sensor_def *shortr = add_sensor(w, t, WORLD_SENSOR_IDEAL, "short", 0.5, 0.0, 0.3, 0.0);
     shortr->u.laser.max_range = 3.0; /* the wall at 4 m is out of reach */
     add_robot(w, "a", t, -0.5, 0.0, 0.0);
     r = rig_start(w, 1);
@@ -398,13 +398,13 @@ static void test_laser_table(void **state)
 static void test_laser_glass(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int glass = add_material(w, "glass", 0.05);
     int concrete = add_material(w, "concrete", 0.6);
     add_box(w, "glass_wall", 8.0, -40.0, 8.05, 40.0, 0.0, 3.0, glass);
     int t = add_type(w, "cart");
-    sim_sensor_def *d = add_sensor(w, t, SIM_SENSOR_LASER, "laser", 0.5, 0.0, 0.3, 0.0);
+    world_sensor_def *d = add_sensor(w, t, WORLD_SENSOR_LASER, "laser", 0.5, 0.0, 0.3, 0.0);
     const double max_range = d->u.laser.max_range;
     /* Its face 5 cm inside the maximum range of b's laser (mount at x = -1). */
     const double face = -1.0 - (max_range - 0.05);
@@ -466,7 +466,7 @@ static void check_face_to_face(const rig *r, int ra, int rb)
 static void test_laser_other_robot(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int t = add_type(w, "cart");
     add_laser(w, t, "laser", 0.3, 90 * DEG, 91, 0.0);
@@ -490,11 +490,11 @@ static void test_laser_other_robot(void **state)
 static void test_commit_poses(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int t = add_type(w, "cart");
     add_laser(w, t, "laser", 0.3, 90 * DEG, 91, 0.0);
-    add_sensor(w, t, SIM_SENSOR_COLLISION, "bumper", 0, 0, 0, 0);
+    add_sensor(w, t, WORLD_SENSOR_COLLISION, "bumper", 0, 0, 0, 0);
     add_robot(w, "a", t, -0.5, 0.0, 0.0);
     add_robot(w, "b", t, 2.5, 0.0, 180 * DEG);
     rig r = rig_start(w, 1);
@@ -520,7 +520,7 @@ static void test_commit_poses(void **state)
 static void test_laser_many_robots(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int t = add_type(w, "cart");
     add_laser(w, t, "laser", 0.3, 90 * DEG, 91, 0.0);
@@ -548,7 +548,7 @@ static void test_laser_seed(void **state)
     double first[3][121];
     const uint64_t seeds[3] = {42, 42, 43};
     for (int k = 0; k < 3; k++) {
-        sim_world *w = world_new();
+        world_db *w = world_new();
         add_material(w, "floor", 0.4);
         int concrete = add_material(w, "concrete", 0.6);
         add_box(w, "wall", 2.0, -40.0, 2.5, 40.0, 0.0, 2.5, concrete);
@@ -573,18 +573,18 @@ static void test_laser_seed(void **state)
 static void test_collision(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int concrete = add_material(w, "concrete", 0.6);
     add_box(w, "wall", 2.0, -40.0, 3.0, 40.0, 0.0, 2.0, concrete);
     add_box(w, "shelf", -10.0, -10.0, -5.0, 10.0, 0.7, 0.75, concrete); /* above the carts */
     int t = add_type(w, "cart");
-    add_sensor(w, t, SIM_SENSOR_COLLISION, "front", 0, 0, 0, 0)->u.collision.zone = SIM_ZONE_FRONT;
-    add_sensor(w, t, SIM_SENSOR_COLLISION, "rear", 0, 0, 0, 0)->u.collision.zone = SIM_ZONE_REAR;
-    add_sensor(w, t, SIM_SENSOR_COLLISION, "left", 0, 0, 0, 0)->u.collision.zone = SIM_ZONE_LEFT;
-    add_sensor(w, t, SIM_SENSOR_COLLISION, "right", 0, 0, 0, 0)->u.collision.zone = SIM_ZONE_RIGHT;
-    sim_sensor_def *wh = add_sensor(w, t, SIM_SENSOR_COLLISION, "whisker", 0, 0, 0, 0);
-    wh->u.collision.zone = SIM_ZONE_FRONT;
+    add_sensor(w, t, WORLD_SENSOR_COLLISION, "front", 0, 0, 0, 0)->u.collision.zone = WORLD_ZONE_FRONT;
+    add_sensor(w, t, WORLD_SENSOR_COLLISION, "rear", 0, 0, 0, 0)->u.collision.zone = WORLD_ZONE_REAR;
+    add_sensor(w, t, WORLD_SENSOR_COLLISION, "left", 0, 0, 0, 0)->u.collision.zone = WORLD_ZONE_LEFT;
+    add_sensor(w, t, WORLD_SENSOR_COLLISION, "right", 0, 0, 0, 0)->u.collision.zone = WORLD_ZONE_RIGHT;
+    world_sensor_def *wh = add_sensor(w, t, WORLD_SENSOR_COLLISION, "whisker", 0, 0, 0, 0);
+    wh->u.collision.zone = WORLD_ZONE_FRONT;
     wh->u.collision.margin = 0.1;
     /* Front face at 1.2 + 0.8 = 2.0: touching the wall. */
     int a = add_robot(w, "a", t, 1.2, 0.0, 0.0);
@@ -644,12 +644,12 @@ static void test_collision(void **state)
 
     /* The plant's bumper is or'ed in. */
     place(&r, b, -20.0, 0.0, 0.0);
-    sensors_set_contact(r.ss, a, SIM_ZONE_REAR, true);
+    sensors_set_contact(r.ss, a, WORLD_ZONE_REAR, true);
     sensors_sample_all(r.ss, 0.06);
     assert_true(CONTACT(a, 1));
     assert_int_equal(sensors_get(r.ss, a, 1)->contact_obstacle, -1);
     assert_false(CONTACT(a, 2));
-    sensors_set_contact(r.ss, a, SIM_ZONE_REAR, false);
+    sensors_set_contact(r.ss, a, WORLD_ZONE_REAR, false);
     sensors_sample_all(r.ss, 0.07);
     assert_false(CONTACT(a, 1));
 #undef CONTACT
@@ -658,14 +658,14 @@ static void test_collision(void **state)
 
 /* --- grid lines and transponders ------------------------------------------ */
 
-static sim_world *grid_world(double spacing, double orientation, sim_vec2 origin)
+static world_db *grid_world(double spacing, double orientation, world_vec2 origin)
 {
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
-    w->floor.grid = (sim_grid){.enabled = true, .spacing = spacing, .line_width = 0.02,
+    w->floor.grid = (world_grid){.enabled = true, .spacing = spacing, .line_width = 0.02,
                                .orientation = orientation, .origin = origin};
     int t = add_type(w, "cart");
-    add_sensor(w, t, SIM_SENSOR_GRIDLINE, "grid", 0.3, 0.0, 0.02, 0.0)->u.gridline.width = 0.1;
+    add_sensor(w, t, WORLD_SENSOR_GRIDLINE, "grid", 0.3, 0.0, 0.02, 0.0)->u.gridline.width = 0.1;
     return w;
 }
 
@@ -686,7 +686,7 @@ static void drive(rig *r, double x0, double y0, double heading, double d, double
 static void test_gridline_crossings(void **state)
 {
     (void)state;
-    sim_world *w = grid_world(0.5, 0.0, (sim_vec2){0, 0});
+    world_db *w = grid_world(0.5, 0.0, (world_vec2){0, 0});
     /* Detector at (0, 0.25): on line 0 of the lines x = k s, between the lines y = k s. */
     add_robot(w, "a", 0, -0.3, 0.25, 0.0);
     rig r = rig_start(w, 1);
@@ -698,7 +698,7 @@ static void test_gridline_crossings(void **state)
 
     /* A grid turned by 30 deg about (1, 2), driven across its first family at 120 deg. */
     const double th = 30 * DEG, s = 0.4, d = 2.9;
-    w = grid_world(s, th, (sim_vec2){1, 2});
+    w = grid_world(s, th, (world_vec2){1, 2});
     /* Start the detector on line 0 of family 0, a quarter spacing along it from family 1. */
     double dx = 1 + 0.25 * s * cos(th), dy = 2 + 0.25 * s * sin(th);
     double hd = th + 90 * DEG;
@@ -722,7 +722,7 @@ static void test_gridline_crossings(void **state)
 static void test_gridline_offset(void **state)
 {
     (void)state;
-    sim_world *w = grid_world(1.0, 0.0, (sim_vec2){0, 0});
+    world_db *w = grid_world(1.0, 0.0, (world_vec2){0, 0});
     add_robot(w, "a", 0, 0.0, 0.0, 0.0);
     rig r = rig_start(w, 1);
     /* Detector at (2.5, 1.03), heading east: line y = 1 is 3 cm to its right. */
@@ -766,15 +766,15 @@ static void test_gridline_offset(void **state)
 static void test_transponder(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     w->floor.ntransponders = 3;
     w->floor.transponders = calloc(3, sizeof *w->floor.transponders);
-    w->floor.transponders[0] = (sim_transponder){11, {1.9, 0.75}};
-    w->floor.transponders[1] = (sim_transponder){7, {1.5, 0.8}};
-    w->floor.transponders[2] = (sim_transponder){9, {1.6, 0.6}};
+    w->floor.transponders[0] = (world_transponder){11, {1.9, 0.75}};
+    w->floor.transponders[1] = (world_transponder){7, {1.5, 0.8}};
+    w->floor.transponders[2] = (world_transponder){9, {1.6, 0.6}};
     int t = add_type(w, "cart");
-    add_sensor(w, t, SIM_SENSOR_TRANSPONDER, "tag", 0.5, 0.0, 0.05, 0.0)->u.transponder.radius = 0.3;
+    add_sensor(w, t, WORLD_SENSOR_TRANSPONDER, "tag", 0.5, 0.0, 0.05, 0.0)->u.transponder.radius = 0.3;
     const double yaw = 30 * DEG;
     add_robot(w, "a", t, 1.0, 0.5, yaw);
     rig r = rig_start(w, 1);
@@ -810,7 +810,7 @@ static void test_transponder(void **state)
 static void test_schedule(void **state)
 {
     (void)state;
-    sim_world *w = grid_world(1.0, 0.0, (sim_vec2){0, 0});
+    world_db *w = grid_world(1.0, 0.0, (world_vec2){0, 0});
     add_laser(w, 0, "laser", 0.3, 10 * DEG, 11, 0.0); /* sensor 1 */
     w->types[0].sensors[1].rate = 10.0;
     add_robot(w, "a", 0, 0.0, 0.5, 0.0);
@@ -843,11 +843,11 @@ static void test_schedule(void **state)
  */
 static void sonar_pair(int group_b, bool *a_hears_b, bool *b_hears_a)
 {
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int ta = add_type(w, "cart_a"), tb = add_type(w, "cart_b");
-    add_sensor(w, ta, SIM_SENSOR_SONAR, "sonar", 0.8, 0.0, 0.3, 0.0);
-    add_sensor(w, tb, SIM_SENSOR_SONAR, "sonar", 0.8, 0.0, 0.3, 0.0)->u.sonar.group = group_b;
+    add_sensor(w, ta, WORLD_SENSOR_SONAR, "sonar", 0.8, 0.0, 0.3, 0.0);
+    add_sensor(w, tb, WORLD_SENSOR_SONAR, "sonar", 0.8, 0.0, 0.3, 0.0)->u.sonar.group = group_b;
     add_robot(w, "a", ta, 0.0, 0.0, 0.0);
     add_robot(w, "b", tb, 4.6, 0.0, 180 * DEG);
     rig r = rig_start(w, 5);
@@ -888,13 +888,13 @@ static void test_sonar_groups(void **state)
 static void test_reading_json(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int concrete = add_material(w, "concrete", 0.6);
     add_box(w, "wall \"A\"", 2.0, -40.0, 2.5, 40.0, 0.0, 2.5, concrete);
     int t = add_type(w, "cart");
     add_laser(w, t, "laser", 0.3, 180 * DEG, 5, 0.0);
-    add_sensor(w, t, SIM_SENSOR_COLLISION, "bumper", 0, 0, 0, 0);
+    add_sensor(w, t, WORLD_SENSOR_COLLISION, "bumper", 0, 0, 0, 0);
     add_robot(w, "a", t, 1.2, 0.0, 0.0);
     rig r = rig_start(w, 1);
     sensors_sample_all(r.ss, 0.25);
@@ -937,7 +937,7 @@ static void test_reading_json(void **state)
 static void test_json_numbers(void **state)
 {
     (void)state;
-    sim_world *w = world_new();
+    world_db *w = world_new();
     add_material(w, "floor", 0.4);
     int t = add_type(w, "cart");
     add_laser(w, t, "laser", 0.3, 180 * DEG, 37, 0.0);
@@ -1028,9 +1028,9 @@ static void test_sense_hall_json(void **state)
 {
     (void)state;
     const char *hall = MARIE_SOURCE_DIR "/worlds/hall.yaml";
-    sim_world w;
+    world_db w;
     char err[512];
-    if (sim_world_load(hall, &w, err, sizeof err))
+    if (world_load(hall, &w, err, sizeof err))
         fail_msg("%s", err);
     int nsensors = 0;
     for (int i = 0; i < w.nrobots; i++)
@@ -1059,22 +1059,22 @@ static void test_sense_hall_json(void **state)
         for (int k = 0; k < 4; k++)
             assert_true(json_is_number(json_object_get(m, (const char *[]){"x", "y", "z", "yaw"}[k])));
         /* The mount is where the robot type puts it, seen from the robot's pose. */
-        int ri = sim_world_find_robot(&w, robot);
+        int ri = world_find_robot(&w, robot);
         assert_true(ri >= 0);
-        const sim_robot *rb = &w.robots[ri];
-        const sim_robot_type *ty = &w.types[rb->type];
-        const sim_sensor_def *d = NULL;
+        const world_robot *rb = &w.robots[ri];
+        const world_robot_type *ty = &w.types[rb->type];
+        const world_sensor_def *d = NULL;
         for (int k = 0; k < ty->nsensors; k++)
             if (!strcmp(ty->sensors[k].name, sensor))
                 d = &ty->sensors[k];
         assert_non_null(d);
-        assert_string_equal(type, sim_sensor_kind_name(d->kind));
+        assert_string_equal(type, world_sensor_kind_name(d->kind));
         assert_float_equal(json_number_value(json_object_get(m, "x")),
                            rb->x + cos(rb->yaw) * d->x - sin(rb->yaw) * d->y, 1e-12);
         assert_float_equal(json_number_value(json_object_get(m, "y")),
                            rb->y + sin(rb->yaw) * d->x + cos(rb->yaw) * d->y, 1e-12);
         switch (d->kind) {
-        case SIM_SENSOR_LASER: {
+        case WORLD_SENSOR_LASER: {
             json_t *rg = json_object_get(o, "ranges"), *in = json_object_get(o, "intensities"),
                    *an = json_object_get(o, "angles");
             assert_int_equal(json_array_size(rg), d->u.laser.beams);
@@ -1085,20 +1085,20 @@ static void test_sense_hall_json(void **state)
             json_array_foreach(rg, k, v) assert_true(json_is_null(v) || json_number_value(v) > 0);
             break;
         }
-        case SIM_SENSOR_IDEAL:
-        case SIM_SENSOR_SONAR: {
+        case WORLD_SENSOR_IDEAL:
+        case WORLD_SENSOR_SONAR: {
             json_t *v = json_object_get(o, "range");
             assert_true(json_is_null(v) || json_is_number(v));
             break;
         }
-        case SIM_SENSOR_COLLISION:
+        case WORLD_SENSOR_COLLISION:
             assert_true(json_is_boolean(json_object_get(o, "contact")));
             break;
-        case SIM_SENSOR_GRIDLINE:
+        case WORLD_SENSOR_GRIDLINE:
             assert_non_null(json_object_get(o, "line"));
             assert_non_null(json_object_get(o, "offset"));
             break;
-        case SIM_SENSOR_TRANSPONDER:
+        case WORLD_SENSOR_TRANSPONDER:
             assert_non_null(json_object_get(o, "id"));
             assert_non_null(json_object_get(o, "x"));
             assert_non_null(json_object_get(o, "y"));
@@ -1117,7 +1117,7 @@ static void test_sense_hall_json(void **state)
     assert_string_equal(first, again);
     free(first);
     free(again);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /* Placing robots by hand: moved where asked, refused inside an obstacle. */

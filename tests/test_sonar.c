@@ -16,7 +16,7 @@
 #include <cmocka.h>
 #include <jansson.h>
 
-#include "sensors/sensors.h"
+#include "sensors.h"
 
 #define C_AIR 343.0        /* m/s, set on every test transducer */
 #define ALPHA 1.6          /* dB/m, set on every test transducer */
@@ -52,11 +52,11 @@ static double db(double a)
 
 /* --- worlds built in code ------------------------------------------------ */
 
-static void add_material(sim_world *w, const char *name, double refl, double rough)
+static void add_material(world_db *w, const char *name, double refl, double rough)
 {
     w->materials = realloc(w->materials, sizeof *w->materials * (size_t)(w->nmaterials + 1));
     assert_non_null(w->materials);
-    sim_material *m = &w->materials[w->nmaterials++];
+    world_material *m = &w->materials[w->nmaterials++];
     memset(m, 0, sizeof *m);
     snprintf(m->name, sizeof m->name, "%s", name);
     m->sound_reflectivity = refl;
@@ -66,7 +66,7 @@ static void add_material(sim_world *w, const char *name, double refl, double rou
 }
 
 /* An empty world: the floor absorbs all sound unless told otherwise. */
-static void world_init(sim_world *w, int floor_material)
+static void world_init(world_db *w, int floor_material)
 {
     memset(w, 0, sizeof *w);
     snprintf(w->name, sizeof w->name, "sonar test");
@@ -74,8 +74,8 @@ static void world_init(sim_world *w, int floor_material)
     add_material(w, "rough", 1.0, 1.0);
     add_material(w, "anechoic", 0.0, 0.0);
     add_material(w, "robot", 1.0, 0.0);
-    w->floor.min = (sim_vec2){-30.0, -30.0};
-    w->floor.max = (sim_vec2){30.0, 30.0};
+    w->floor.min = (world_vec2){-30.0, -30.0};
+    w->floor.max = (world_vec2){30.0, 30.0};
     w->floor.material = floor_material;
 }
 
@@ -83,7 +83,7 @@ static void world_init(sim_world *w, int floor_material)
  * A wall whose front face runs from a to b (z 0..2 m), 0.2 m thick on the
  * side away from the origin: seen from the origin, the face is exactly a-b.
  */
-static void add_wall(sim_world *w, const char *name, double ax, double ay, double bx,
+static void add_wall(world_db *w, const char *name, double ax, double ay, double bx,
                      double by, int material)
 {
     double dx = bx - ax, dy = by - ay, l = sqrt(dx * dx + dy * dy);
@@ -94,16 +94,16 @@ static void add_wall(sim_world *w, const char *name, double ax, double ay, doubl
     }
     w->obstacles = realloc(w->obstacles, sizeof *w->obstacles * (size_t)(w->nobstacles + 1));
     assert_non_null(w->obstacles);
-    sim_obstacle *o = &w->obstacles[w->nobstacles++];
+    world_obstacle *o = &w->obstacles[w->nobstacles++];
     memset(o, 0, sizeof *o);
     snprintf(o->name, sizeof o->name, "%s", name);
     o->shape.n = 4;
     o->shape.v = malloc(sizeof *o->shape.v * 4);
     assert_non_null(o->shape.v);
-    sim_vec2 v[4] = {{ax, ay}, {ax + mx, ay + my}, {bx + mx, by + my}, {bx, by}};
+    world_vec2 v[4] = {{ax, ay}, {ax + mx, ay + my}, {bx + mx, by + my}, {bx, by}};
     /* Counter-clockwise, as the loader leaves every polygon. */
-    if (sim_polygon_area(v, 4) < 0.0) {
-        sim_vec2 t = v[1];
+    if (world_polygon_area(v, 4) < 0.0) {
+        world_vec2 t = v[1];
         v[1] = v[3];
         v[3] = t;
     }
@@ -114,11 +114,11 @@ static void add_wall(sim_world *w, const char *name, double ax, double ay, doubl
 }
 
 /* The Polaroid with the test air, no noise, at a chosen threshold. */
-static sim_sonar_def sonar_def(double threshold_db)
+static world_sonar_def sonar_def(double threshold_db)
 {
-    sim_sensor_def sd;
-    sim_sensor_default(&sd, SIM_SENSOR_SONAR);
-    sim_sonar_def d = sd.u.sonar;
+    world_sensor_def sd;
+    world_sensor_default(&sd, WORLD_SENSOR_SONAR);
+    world_sonar_def d = sd.u.sonar;
     d.frequency = FREQ;
     d.radius = RADIUS;
     d.speed_of_sound = C_AIR;
@@ -129,7 +129,7 @@ static sim_sonar_def sonar_def(double threshold_db)
     return d;
 }
 
-static sensors_sonar_tx tx_at(const sim_sonar_def *d, double x, double y, double z,
+static sensors_sonar_tx tx_at(const world_sonar_def *d, double x, double y, double z,
                               double yaw)
 {
     return (sensors_sonar_tx){.def = d, .pos = {x, y, z}, .yaw = yaw, .pitch = 0.0,
@@ -144,11 +144,11 @@ typedef struct reading_buf {
 static void reading_init(reading_buf *b)
 {
     memset(b, 0, sizeof *b);
-    b->r.kind = SIM_SENSOR_SONAR;
+    b->r.kind = WORLD_SENSOR_SONAR;
     b->r.echoes = b->e;
 }
 
-static sensors_scene *scene_of(const sim_world *w)
+static sensors_scene *scene_of(const world_db *w)
 {
     char err[256] = "";
     sensors_scene *s = sensors_scene_create(w, err, sizeof err);
@@ -189,11 +189,11 @@ static void assert_near(double got, double want, double rel, const char *what)
 static void wall_at_2m(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, ANECHOIC);
     add_wall(&w, "wall", 2.0, 5.0, 2.0, -5.0, SMOOTH);
     sensors_scene *s = scene_of(&w);
-    sim_sonar_def d = sonar_def(-60.0);
+    world_sonar_def d = sonar_def(-60.0);
     sensors_sonar_tx tx = tx_at(&d, 0.0, 0.0, 1.0, 0.0);
     reading_buf b;
     const sensors_reading *r = ping1(s, &tx, &b);
@@ -209,7 +209,7 @@ static void wall_at_2m(void **state)
     assert_string_equal(sensors_surface_name(s, detected(r)->path_obstacle[0], -1), "wall");
     assert_near(r->threshold, pow(10.0, -60.0 / 20.0), 1e-9, "threshold as amplitude");
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /*
@@ -221,14 +221,14 @@ static void wall_at_2m(void **state)
 static void rotate_smooth_wall(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, ANECHOIC);
     add_wall(&w, "wall", 2.0, 8.0, 2.0, -8.0, SMOOTH);
     sensors_scene *s = scene_of(&w);
     const double thresholds[2] = {-45.0, -60.0};
     int seen[2] = {0, 0}, lost[2] = {0, 0}, widest[2] = {-1, -1};
     for (int k = 0; k < 2; k++) {
-        sim_sonar_def d = sonar_def(thresholds[k]);
+        world_sonar_def d = sonar_def(thresholds[k]);
         for (int deg = 0; deg <= 60; deg++) {
             double th = deg * M_PI / 180.0;
             double want = 0.5 * piston(th) * piston(th) * air(4.0);
@@ -261,7 +261,7 @@ static void rotate_smooth_wall(void **state)
     assert_true(seen[1] > seen[0] + 5);
     assert_true(lost[0] > 40 && lost[1] > 30);
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /*
@@ -272,11 +272,11 @@ static void rotate_smooth_wall(void **state)
 static void rotate_rough_wall(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, ANECHOIC);
     add_wall(&w, "rough wall", 2.0, 8.0, 2.0, -8.0, ROUGH);
     sensors_scene *s = scene_of(&w);
-    sim_sonar_def d = sonar_def(-45.0);
+    world_sonar_def d = sonar_def(-45.0);
     for (int deg = 0; deg <= 45; deg += 3) {
         double th = deg * M_PI / 180.0;
         sensors_sonar_tx tx = tx_at(&d, 0.0, 0.0, 1.0, th);
@@ -289,7 +289,7 @@ static void rotate_rough_wall(void **state)
                      2.0 / cos(th));
     }
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /*
@@ -312,11 +312,11 @@ static void rough_wall_amplitude(void **state)
         sum += dd * dd * dd * dd * pow(cos(psi), 3.0) * 2.0 * M_PI * sin(psi) * (M_PI / 2.0) / n;
     }
     double want = 2.0 * sqrt(sum / (M_PI * d * d)) * air(2.0 * d);
-    sim_world w;
+    world_db w;
     world_init(&w, ANECHOIC);
     add_wall(&w, "rough wall", d, 8.0, d, -8.0, ROUGH);
     sensors_scene *s = scene_of(&w);
-    sim_sonar_def def = sonar_def(-45.0);
+    world_sonar_def def = sonar_def(-45.0);
     sensors_sonar_tx tx = tx_at(&def, 0.0, 0.0, 1.0, 0.0);
     reading_buf b;
     const sensors_reading *r = ping1(s, &tx, &b);
@@ -326,11 +326,11 @@ static void rough_wall_amplitude(void **state)
     /* The smooth wall's echo is much louder: about 14 dB. */
     assert_true(db(0.5 * air(2.0 * d)) - db(want) > 12.0);
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /* A 90-degree corner 2.5 m away along heading h, opening towards the origin. */
-static void corner_world(sim_world *w, double h)
+static void corner_world(world_db *w, double h)
 {
     world_init(w, ANECHOIC);
     const double r = 2.5, arm = 3.0;
@@ -348,10 +348,10 @@ static void corner_world(sim_world *w, double h)
 static void corner_retro(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     corner_world(&w, 0.0);
     sensors_scene *s = scene_of(&w);
-    sim_sonar_def d = sonar_def(-45.0);
+    world_sonar_def d = sonar_def(-45.0);
     int seen = 0;
     for (int deg = -20; deg <= 20; deg++) {
         double th = deg * M_PI / 180.0;
@@ -388,7 +388,7 @@ static void corner_retro(void **state)
         assert_near(detected(r)->amplitude, 0.4 * air(5.0), 0.01, "corner amplitude on axis");
     }
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
     /* Corners turned every way: the walls' float vertices leave them a hair
        apart or overlapping, and the edge still answers, once. */
     for (int k = 0; k < 24; k++) {
@@ -403,7 +403,7 @@ static void corner_retro(void **state)
         assert_near(r->range, 2.5, 0.01, "turned corner range");
         assert_near(detected(r)->amplitude, 0.4 * air(5.0), 0.01, "turned corner amplitude");
         sensors_scene_destroy(s);
-        sim_world_free(&w);
+        world_free(&w);
     }
 }
 
@@ -425,7 +425,7 @@ static void mirror2(const double p[2], const double q[2], const double n[2], dou
 static void two_wall_path(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, ANECHOIC);
     const double h = 0.4;
     /* Mirror A: the line x - y = 3, 0.6 m long around (3, 0). */
@@ -448,7 +448,7 @@ static void two_wall_path(void **state)
     mirror2(i1, qb, nb, i2);
     double image_len = sqrt(i2[0] * i2[0] + i2[1] * i2[1]);
     assert_near(image_len, 3.0 + h + back, 1e-9, "image construction against the legs");
-    sim_sonar_def d = sonar_def(-45.0);
+    world_sonar_def d = sonar_def(-45.0);
     sensors_sonar_tx tx = tx_at(&d, 0.0, 0.0, 1.0, 0.0);
     reading_buf b;
     const sensors_reading *r = ping1(s, &tx, &b);
@@ -461,7 +461,7 @@ static void two_wall_path(void **state)
     double one = 2.0 / image_len * piston(0.0) * piston(atan(h / 3.0)) * air(image_len);
     assert_near(detected(r)->amplitude, sqrt(2.0) * one, 0.02, "multipath amplitude");
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /*
@@ -475,10 +475,10 @@ static void two_wall_path(void **state)
 static void floor_and_low_box(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, SMOOTH);
     sensors_scene *s = scene_of(&w);
-    sim_sonar_def d = sonar_def(-45.0);
+    world_sonar_def d = sonar_def(-45.0);
     sensors_sonar_tx tx = tx_at(&d, 0.0, 0.0, 1.5, 0.0);
     tx.pitch = -M_PI / 2.0;
     reading_buf b;
@@ -507,7 +507,7 @@ static void floor_and_low_box(void **state)
     assert_near(detected(r)->amplitude, 2.0 / len * piston(th) * piston(th) * air(len), 0.01,
                 "floor-box corner amplitude");
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /* Echo at 4 m against 2 m: spherical spreading 2/(2 d) and 2 d of air. */
@@ -517,18 +517,18 @@ static void spreading_and_absorption(void **state)
     double amp[2];
     const double dist[2] = {2.0, 4.0};
     for (int i = 0; i < 2; i++) {
-        sim_world w;
+        world_db w;
         world_init(&w, ANECHOIC);
         add_wall(&w, "wall", dist[i], 10.0, dist[i], -10.0, SMOOTH);
         sensors_scene *s = scene_of(&w);
-        sim_sonar_def d = sonar_def(-60.0);
+        world_sonar_def d = sonar_def(-60.0);
         sensors_sonar_tx tx = tx_at(&d, 0.0, 0.0, 1.0, 0.0);
         reading_buf b;
         const sensors_reading *r = ping1(s, &tx, &b);
         assert_near(r->range, dist[i], 0.01, "range");
         amp[i] = detected(r)->amplitude;
         sensors_scene_destroy(s);
-        sim_world_free(&w);
+        world_free(&w);
     }
     double want = (2.0 * 2.0) / (2.0 * 4.0) * pow(10.0, -ALPHA * 2.0 * (4.0 - 2.0) / 20.0);
     assert_near(amp[1] / amp[0], want, 0.05, "amplitude ratio 4 m / 2 m");
@@ -542,11 +542,11 @@ static void spreading_and_absorption(void **state)
 static void crosstalk_same_wall(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, ANECHOIC);
     add_wall(&w, "wall", 2.0, 10.0, 2.0, -10.0, SMOOTH);
     sensors_scene *s = scene_of(&w);
-    sim_sonar_def d = sonar_def(-45.0);
+    world_sonar_def d = sonar_def(-45.0);
     sensors_sonar_tx tx[2] = {tx_at(&d, 0.0, 0.0, 1.0, 0.0), tx_at(&d, 1.0, 0.3, 1.0, 0.0)};
     tx[1].sensor = 1;
     reading_buf b0, b1;
@@ -583,7 +583,7 @@ static void crosstalk_same_wall(void **state)
     assert_memory_equal(p0.e, b0.e, sizeof p0.e[0] * (size_t)p0.r.nechoes);
     assert_true(p0.r.range == b0.r.range);
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /*
@@ -594,16 +594,16 @@ static void crosstalk_same_wall(void **state)
 static void crosstalk_between_robots(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, ANECHOIC);
     w.ntypes = 1;
     w.types = calloc(1, sizeof *w.types);
     assert_non_null(w.types);
-    sim_robot_type_default(&w.types[0]);
+    world_robot_type_default(&w.types[0]);
     w.types[0].nsensors = 1;
     w.types[0].sensors = calloc(1, sizeof *w.types[0].sensors);
     assert_non_null(w.types[0].sensors);
-    sim_sensor_default(&w.types[0].sensors[0], SIM_SENSOR_SONAR);
+    world_sensor_default(&w.types[0].sensors[0], WORLD_SENSOR_SONAR);
     w.types[0].sensors[0].u.sonar = sonar_def(-45.0);
     w.nrobots = 2;
     w.robots = calloc(2, sizeof *w.robots);
@@ -613,7 +613,7 @@ static void crosstalk_between_robots(void **state)
     w.robots[1].x = 4.0;
     w.robots[1].yaw = M_PI;
     sensors_scene *s = scene_of(&w);
-    const sim_sonar_def *d = &w.types[0].sensors[0].u.sonar;
+    const world_sonar_def *d = &w.types[0].sensors[0].u.sonar;
     /* Mounted on the front face of the 0.8 m nose, 0.3 m up. */
     sensors_sonar_tx tx[2] = {
         {.def = d, .pos = {0.8, 0.0, 0.3}, .yaw = 0.0, .robot = 0, .sensor = 0},
@@ -638,7 +638,7 @@ static void crosstalk_between_robots(void **state)
         assert_near(detected(ri)->amplitude, 2.0 / 2.4 * air(2.4), 0.01, "direct amplitude");
     }
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /* Blanking hides a wall at 0.10 m, the listening window one at 11 m. */
@@ -647,14 +647,14 @@ static void blanking_and_max_range(void **state)
     (void)state;
     const double dist[4] = {0.10, 0.20, 10.0, 11.0};
     for (int i = 0; i < 4; i++) {
-        sim_world w;
+        world_db w;
         world_init(&w, ANECHOIC);
         add_wall(&w, "wall", dist[i], 20.0, dist[i], -20.0, SMOOTH);
         sensors_scene *s = scene_of(&w);
         /* The Polaroid's own defaults: 0.15 .. 10.7 m, ISO 9613-1 air, -60 dB. */
-        sim_sensor_def sd;
-        sim_sensor_default(&sd, SIM_SENSOR_SONAR);
-        sim_sonar_def d = sd.u.sonar;
+        world_sensor_def sd;
+        world_sensor_default(&sd, WORLD_SENSOR_SONAR);
+        world_sonar_def d = sd.u.sonar;
         d.tof_noise = 0.0;
         d.threshold_noise = 0.0;
         sensors_sonar_tx tx = tx_at(&d, 0.0, 0.0, 1.0, 0.0);
@@ -668,7 +668,7 @@ static void blanking_and_max_range(void **state)
             assert_near(r->range, dist[i], 0.01, "wall within the window");
         }
         sensors_scene_destroy(s);
-        sim_world_free(&w);
+        world_free(&w);
     }
 }
 
@@ -676,11 +676,11 @@ static void blanking_and_max_range(void **state)
 static void noise_is_seeded(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, ANECHOIC);
     add_wall(&w, "wall", 2.0, 10.0, 2.0, -10.0, SMOOTH);
     sensors_scene *s = scene_of(&w);
-    sim_sonar_def d = sonar_def(-45.0);
+    world_sonar_def d = sonar_def(-45.0);
     d.tof_noise = 1e-4;
     d.threshold_noise = 2.0;
     sensors_sonar_tx tx = tx_at(&d, 0.0, 0.0, 1.0, 0.0);
@@ -716,16 +716,16 @@ static void noise_is_seeded(void **state)
     assert_true(ba.r.range == bc.r.range && a == c);
     assert_true(ba.r.range != be.r.range);
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /* ISO 9613-1 against its published table, the speed of sound, the first null. */
 static void air_and_transducer(void **state)
 {
     (void)state;
-    sim_sensor_def sd;
-    sim_sensor_default(&sd, SIM_SENSOR_SONAR);
-    sim_sonar_def d = sd.u.sonar;
+    world_sensor_def sd;
+    world_sensor_default(&sd, WORLD_SENSOR_SONAR);
+    world_sonar_def d = sd.u.sonar;
     d.absorption = -1.0;
     d.speed_of_sound = -1.0;
     /* ISO 9613-2 table 2 (from part 1): 20 C, 70 % RH, 8 kHz band: 76.6 dB/km. */
@@ -770,9 +770,9 @@ static void refuses_bad_input(void **state)
 {
     (void)state;
     char err[200];
-    sim_sonar_def d = sonar_def(-45.0);
+    world_sonar_def d = sonar_def(-45.0);
     assert_int_equal(sensors_sonar_check(&d, err, sizeof err), 0);
-    sim_sonar_def bad = d;
+    world_sonar_def bad = d;
     bad.frequency = NAN;
     assert_int_equal(sensors_sonar_check(&bad, err, sizeof err), -1);
     assert_non_null(strstr(err, "frequency"));
@@ -790,7 +790,7 @@ static void refuses_bad_input(void **state)
     bad.humidity = 1.5;
     assert_int_equal(sensors_sonar_check(&bad, err, sizeof err), -1);
 
-    sim_world w;
+    world_db w;
     world_init(&w, ANECHOIC);
     add_wall(&w, "wall", 2.0, 5.0, 2.0, -5.0, SMOOTH);
     sensors_scene *s = scene_of(&w);
@@ -803,7 +803,7 @@ static void refuses_bad_input(void **state)
     tx = tx_at(&bad, 0.0, 0.0, 1.0, 0.0);
     assert_true(isnan(ping1(s, &tx, &b)->range));
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /* A ping's reading against the same transducer's from a fire: bit for bit. */
@@ -823,7 +823,7 @@ static void assert_same_reading(const reading_buf *ping, const reading_buf *fire
 static void ring_fire_matches_ping(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, SMOOTH);
     w.materials[ROUGH].sound_roughness = 0.3;
     add_wall(&w, "north", -3.0, 3.0, 4.0, 3.0, ROUGH);
@@ -832,7 +832,7 @@ static void ring_fire_matches_ping(void **state)
     add_wall(&w, "west", -3.0, -2.0, -3.0, 3.0, ROUGH);
     sensors_scene *s = scene_of(&w);
     /* Each its own threshold and reach: what one hears must not depend on the others'. */
-    sim_sonar_def d[4];
+    world_sonar_def d[4];
     sensors_sonar_tx tx[4];
     for (int i = 0; i < 4; i++) {
         d[i] = sonar_def(-60.0 + 5.0 * i);
@@ -875,16 +875,16 @@ static void ring_fire_matches_ping(void **state)
             assert_near(pb.e[k].range, C_AIR * pb.e[k].t / 2.0, 1e-12, "range = c t / 2");
     }
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /* A world of two carts (the default type's outline) at x0 and x1 on the x axis. */
-static void two_carts(sim_world *w, double x0, double x1)
+static void two_carts(world_db *w, double x0, double x1)
 {
     w->ntypes = 1;
     w->types = calloc(1, sizeof *w->types);
     assert_non_null(w->types);
-    sim_robot_type_default(&w->types[0]);
+    world_robot_type_default(&w->types[0]);
     w->nrobots = 2;
     w->robots = calloc(2, sizeof *w->robots);
     assert_non_null(w->robots);
@@ -895,18 +895,18 @@ static void two_carts(sim_world *w, double x0, double x1)
 }
 
 /* A box obstacle x0..x1, y0..y1, z0..z1. */
-static void add_box(sim_world *w, const char *name, double x0, double y0, double x1, double y1,
+static void add_box(world_db *w, const char *name, double x0, double y0, double x1, double y1,
                     double z0, double z1, int material)
 {
     w->obstacles = realloc(w->obstacles, sizeof *w->obstacles * (size_t)(w->nobstacles + 1));
     assert_non_null(w->obstacles);
-    sim_obstacle *o = &w->obstacles[w->nobstacles++];
+    world_obstacle *o = &w->obstacles[w->nobstacles++];
     memset(o, 0, sizeof *o);
     snprintf(o->name, sizeof o->name, "%s", name);
     o->shape.n = 4;
     o->shape.v = malloc(sizeof *o->shape.v * 4);
     assert_non_null(o->shape.v);
-    sim_vec2 v[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+    world_vec2 v[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
     memcpy(o->shape.v, v, sizeof v);
     o->z_bottom = z0;
     o->z_top = z1;
@@ -942,7 +942,7 @@ static void assert_bundle_rays_cast(const sensors_scene *s, const sensors_sonar_
 static void bundle_rays_match_casts(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, ROUGH);
     w.materials[ROUGH].sound_roughness = 0.3;
     add_wall(&w, "north", -4.0, 3.0, 5.0, 3.0, ROUGH);
@@ -950,7 +950,7 @@ static void bundle_rays_match_casts(void **state)
     /* The default outline runs from -0.2 to 0.8 m: cart1's nose 0.75 m behind the ring. */
     two_carts(&w, 0.0, -1.6);
     sensors_scene *s = scene_of(&w);
-    sim_sonar_def d = sonar_def(-70.0);
+    world_sonar_def d = sonar_def(-70.0);
     sensors_sonar_tx tx[6];
     for (int i = 0; i < 6; i++) {
         double a = i * M_PI / 3.0;
@@ -979,7 +979,7 @@ static void bundle_rays_match_casts(void **state)
     assert_true(tr.n == tr.cast);
     assert_bundle_rays_cast(s, rays, tr.n);
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /*
@@ -990,7 +990,7 @@ static void bundle_rays_match_casts(void **state)
 static void mixed_fire_matches_ping(void **state)
 {
     (void)state;
-    sim_world w;
+    world_db w;
     world_init(&w, ROUGH);
     w.materials[ROUGH].sound_roughness = 0.2;
     add_wall(&w, "north", -10.0, 4.0, 10.0, 4.0, ROUGH);
@@ -1000,7 +1000,7 @@ static void mixed_fire_matches_ping(void **state)
     two_carts(&w, -8.0, 8.0);
     sensors_scene *s = scene_of(&w);
     enum { N = 12 };
-    sim_sonar_def d[N];
+    world_sonar_def d[N];
     sensors_sonar_tx tx[N];
     for (int i = 0; i < N; i++) {
         /* Cart 1's hear much fainter echoes: late ones off the far walls too. */
@@ -1041,7 +1041,7 @@ static void mixed_fire_matches_ping(void **state)
     }
     assert_true(heard > N / 2);
     sensors_scene_destroy(s);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 /*

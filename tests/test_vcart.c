@@ -20,11 +20,12 @@
 
 #include <cmocka.h>
 
-#include "pmc/pmc.h"
-#include "sim/plant.h"
-#include "tests/support.h"
-#include "sim/world.h"
-#include "vcart/vcart.h"
+#include "pmc.h"
+#include "sim.h"
+#include "plant.h"
+#include "support.h"
+#include "world.h"
+#include "vcart.h"
 
 /* --- assertions on numbers, saying what they saw ---------------------------- */
 
@@ -53,9 +54,9 @@ typedef struct rig rig;
 typedef void (*cycle_hook)(rig *r, void *ctx);
 
 struct rig {
-    sim_world world;
-    sim_plant *plant;
-    pmc_plant_link link;
+    world_db world;
+    plant_world *plant;
+    sim_pmc_link link;
     pmc_board *board;
     vcart *vc;
     vcart_def def;
@@ -71,7 +72,7 @@ struct rig {
 typedef struct rig_opts {
     bool wall;                 /* a wall whose face is 0.2 m ahead of the bumper */
     double friction;           /* floor friction (0 = 1.0, high) */
-    sim_plant_override ov;     /* the plant's deliberate discrepancies */
+    plant_override ov;     /* the plant's deliberate discrepancies */
     bool use_ov;
     bool no_board_limit;       /* leave the LM628's own error limit at power-on */
     bool ackermann;            /* the driven knuckle at its own Ackermann angle */
@@ -82,20 +83,20 @@ static void rig_init(rig *r, const rig_opts *o)
     memset(r, 0, sizeof *r);
     /* The wall face is 0.2 m ahead of the bumper (front of the outline at x = 0.8 m). */
     test_flat_world(&r->world, "vcart-test", o->friction > 0.0 ? o->friction : 1.0,
-                    (sim_vec2){-10.0, -10.0}, (sim_vec2){20.0, 10.0}, o->wall);
+                    (world_vec2){-10.0, -10.0}, (world_vec2){20.0, 10.0}, o->wall);
     char err[256] = "";
-    sim_plant_def pdef = sim_plant_default_def();
+    plant_def pdef = plant_default_def();
     if (o->use_ov)
         pdef.overrides = &o->ov;
-    r->plant = sim_plant_create(&r->world, &pdef, err, sizeof err);
+    r->plant = plant_create(&r->world, &pdef, err, sizeof err);
     if (!r->plant)
         fail_msg("plant: %s", err);
-    r->link = (pmc_plant_link){.plant = r->plant, .robot = 0};
-    pmc_sim_io io = pmc_sim_plant_io(&r->link);
-    pmc_sim_def bdef = pmc_sim_def_from_type(&r->world.types[0]);
+    r->link = (sim_pmc_link){.plant = r->plant, .robot = 0};
+    pmc_sim_io io = sim_pmc_plant_io(&r->link);
+    pmc_sim_def bdef = sim_pmc_def_from_type(&r->world.types[0]);
     r->board = pmc_sim_create(&bdef, &io);
     assert_non_null(r->board);
-    vcart_def_from_robot_type(&r->def, &r->world.types[0]);
+    sim_vcart_def_from_type(&r->def, &r->world.types[0]);
     if (o->no_board_limit)
         r->def.board_error_limit = 0;
     if (o->ackermann)
@@ -113,8 +114,8 @@ static void rig_free(rig *r)
 {
     vcart_destroy(r->vc);
     pmc_sim_destroy(r->board);
-    sim_plant_destroy(r->plant);
-    sim_world_free(&r->world);
+    plant_destroy(r->plant);
+    world_free(&r->world);
 }
 
 static int64_t min3(int64_t a, int64_t b, int64_t c)
@@ -123,10 +124,10 @@ static int64_t min3(int64_t a, int64_t b, int64_t c)
     return m < c ? m : c;
 }
 
-static sim_robot_state truth(const rig *r)
+static plant_robot_state truth(const rig *r)
 {
-    sim_robot_state s;
-    sim_plant_state(r->plant, 0, &s);
+    plant_robot_state s;
+    plant_state(r->plant, 0, &s);
     return s;
 }
 
@@ -141,13 +142,13 @@ static void rig_run(rig *r, double seconds)
             break;
         r->t = t;
         if (t == r->next_phys + r->dt_ns) {
-            if (sim_plant_step(r->plant, err, sizeof err))
+            if (plant_step(r->plant, err, sizeof err))
                 fail_msg("plant: %s", err);
             r->next_phys = t;
             if (r->bumpers_wired) {
-                sim_robot_state s = truth(r);
+                plant_robot_state s = truth(r);
                 unsigned mask = 0;
-                for (int z = 0; z < SIM_ZONES; z++)
+                for (int z = 0; z < WORLD_ZONES; z++)
                     mask |= s.bumper[z] ? 1u << z : 0u;
                 int rc = vcart_set_bumpers(r->vc, t * 1e-9, mask, err, sizeof err);
                 if (rc < 0)
@@ -290,13 +291,13 @@ static void test_def_checks(void **state)
     assert_true(contains(err, "max_curvature"));
 
     /* The robot type's control model carries over, and the knuckle stop with it. */
-    sim_robot_type t;
-    sim_robot_type_default(&t);
-    vcart_def_from_robot_type(&d, &t);
+    world_robot_type t;
+    world_robot_type_default(&t);
+    sim_vcart_def_from_type(&d, &t);
     assert_near(d.wheelbase, t.model.wheelbase, 0.0);
     assert_near(d.max_knuckle_angle, t.chassis.max_steer_angle, 0.0);
     assert_int_equal(d.filter[2].kp, t.pmc.pid[2].kp);
-    sim_robot_type_free(&t);
+    world_robot_type_free(&t);
 
     /* A knuckle stop of 30 deg binds before max_curvature: commands beyond the
        curvature that puts the driven (inner) knuckle on it are refused, and
@@ -347,7 +348,7 @@ static void test_circle(void **state)
     rig_run_segment(&r, 40.0);
     rig_run(&r, 1.0);
 
-    sim_robot_state s = truth(&r);
+    plant_robot_state s = truth(&r);
     vcart_pose est, ref;
     vcart_estimate(r.vc, &est);
     vcart_reference(r.vc, &ref);
@@ -391,7 +392,7 @@ static void record(rig *r, void *ctx)
     trace *tr = ctx;
     if (tr->n >= 4096)
         return;
-    sim_robot_state s = truth(r);
+    plant_robot_state s = truth(r);
     vcart_state st;
     vcart_get_state(r->vc, &st);
     vcart_pose est, ref;
@@ -433,7 +434,7 @@ static void test_straight_stop(void **state)
     rig_run_segment(&r, 20.0);
     rig_run(&r, 1.0);
 
-    sim_robot_state s = truth(&r);
+    plant_robot_state s = truth(&r);
     assert_below(fabs(hypot(s.x, s.y) - 3.0), 0.01);
     assert_below(fabs(s.y), 0.01);
     assert_below(fabs(s.v), 1e-3);
@@ -522,7 +523,7 @@ static void test_replace_midway(void **state)
 }
 
 /* Drives one segment on a fresh rig, returning the final truth. */
-static sim_robot_state drive_one(bool wheelchair, const void *seg, int expect)
+static plant_robot_state drive_one(bool wheelchair, const void *seg, int expect)
 {
     rig r;
     rig_init(&r, &(rig_opts){0});
@@ -532,7 +533,7 @@ static sim_robot_state drive_one(bool wheelchair, const void *seg, int expect)
     assert_int_equal(rc, expect);
     rig_run_segment(&r, 30.0);
     rig_run(&r, 0.5);
-    sim_robot_state s = truth(&r);
+    plant_robot_state s = truth(&r);
     rig_free(&r);
     return s;
 }
@@ -546,8 +547,8 @@ static void test_wheelchair_equals_bicycle(void **state)
                                      .curvature = 0.4, .curvature_rate = 0.8};
     const vcart_wheelchair_segment w = {.length = 3.0, .velocity = 0.4, .acceleration = 0.4,
                                         .turn_rate = 0.16, .turn_acceleration = 0.32};
-    sim_robot_state sb = drive_one(false, &b, VCART_OK);
-    sim_robot_state sw = drive_one(true, &w, VCART_OK);
+    plant_robot_state sb = drive_one(false, &b, VCART_OK);
+    plant_robot_state sw = drive_one(true, &w, VCART_OK);
     assert_below(hypot(sb.x - sw.x, sb.y - sw.y), 1e-3);
     assert_below(fabs(sb.yaw - sw.yaw), 1e-3);
     /* And the path is the arc: 3 m on radius 2.5 m turns by 1.2 rad. */
@@ -599,7 +600,7 @@ static void test_singularity(void **state)
     assert_near(st.knuckle_angle, l, 1e-4);
 
     /* A turn on the spot by 90 deg: the cart turns on its tightest circle. */
-    sim_robot_state s0 = truth(&r);
+    plant_robot_state s0 = truth(&r);
     vcart_pose ref0;
     vcart_reference(r.vc, &ref0);
     w = (vcart_wheelchair_segment){.angle = M_PI / 2, .velocity = 0.0, .acceleration = 0.3,
@@ -614,7 +615,7 @@ static void test_singularity(void **state)
     assert_near(ref.theta - ref0.theta, M_PI / 2, 1e-6);
     /* ...and the cart with it, on its tightest circle: the chord of a
        quarter turn is R sqrt(2), R = 1 / kmax. */
-    sim_robot_state s = truth(&r);
+    plant_robot_state s = truth(&r);
     assert_below(fabs(wrap(s.yaw - s0.yaw) - M_PI / 2), 0.03);
     assert_below(fabs(hypot(s.x - s0.x, s.y - s0.y) - sqrt(2.0) / kmax), 0.03);
     rig_free(&r);
@@ -672,7 +673,7 @@ static void test_refused_commands(void **state)
     assert_near(after.speed, before.speed, 1e-12);
     rig_run_segment(&r, 10.0);
     rig_run(&r, 0.5);
-    sim_robot_state s = truth(&r);
+    plant_robot_state s = truth(&r);
     assert_below(fabs(s.x - 2.0), 0.01);
     rig_free(&r);
 }
@@ -711,7 +712,7 @@ static void test_bumper_wall(void **state)
     rig_run(&r, 4.0);
 
     /* Stopped at the wall, the front bumper exception raised and polled. */
-    sim_robot_state s = truth(&r);
+    plant_robot_state s = truth(&r);
     assert_below(fabs(s.v), 0.01);
     assert_true(s.x > 0.15 && s.x < 0.25); /* bumper at the face x = 1.0 */
     assert_int_equal(c.n[VCART_EV_BUMPER], 1);
@@ -744,7 +745,7 @@ static void test_bumper_wall(void **state)
     rig_run_segment(&r, 5.0);
     rig_run(&r, 0.5);
     s = truth(&r);
-    assert_false(s.bumper[SIM_ZONE_FRONT]);
+    assert_false(s.bumper[WORLD_ZONE_FRONT]);
     assert_below(fabs(x_stop - s.x - 0.3), 0.01);
     assert_int_equal(vcart_exceptions(r.vc), VCART_EXC_FRONT);
 
@@ -764,7 +765,7 @@ static void test_following_error_blocked(void **state)
     (void)state;
     /* Drive trains jammed: a brake on both rear wheels the motors cannot beat. */
     rig_opts o = {.use_ov = true};
-    o.ov = sim_plant_override_none();
+    o.ov = plant_override_none();
     o.ov.drive_static_friction = 200.0;
     o.ov.drive_kinetic_friction = 200.0;
     rig r;
@@ -823,7 +824,7 @@ static void test_following_error_slip(void **state)
     vcart_event ev = {0};
     assert_true(find_event(&r, VCART_EV_FOLLOWING_ERROR, &ev));
     assert_int_equal(vcart_exceptions(r.vc), VCART_EXC_FOLLOWING);
-    sim_robot_state s = truth(&r);
+    plant_robot_state s = truth(&r);
     assert_true(s.x < 0.25);
     assert_below(fabs(s.v), 0.01);
     rig_free(&r);
@@ -836,7 +837,7 @@ static void test_wheels_larger(void **state)
     (void)state;
     /* The plant's rear wheels 2 % larger than the control model's 0.10 m. */
     rig_opts o = {.use_ov = true};
-    o.ov = sim_plant_override_none();
+    o.ov = plant_override_none();
     o.ov.rear_left_wheel_radius = 0.102;
     o.ov.rear_right_wheel_radius = 0.102;
     rig r;
@@ -846,7 +847,7 @@ static void test_wheels_larger(void **state)
     assert_int_equal(vcart_bicycle(r.vc, &seg, err, sizeof err), VCART_OK);
     rig_run_segment(&r, 20.0);
     rig_run(&r, 1.0);
-    sim_robot_state s = truth(&r);
+    plant_robot_state s = truth(&r);
     vcart_pose est;
     vcart_estimate(r.vc, &est);
     /* The cart believes it drove 10 m; the wheels took it 10.2 m. */
@@ -965,7 +966,7 @@ static void test_cycle_stops(void **state)
     vcart_reference(r.vc, &ref);
     r.next_vc = INT64_MAX; /* no more cycles */
     rig_run(&r, 2.0);
-    sim_robot_state s = truth(&r);
+    plant_robot_state s = truth(&r);
     assert_below(fabs(s.v), 1e-3);
     /* The board's set-point stopped one period's travel (5 mm) and one
        braking distance at its ramp beyond the last command, plus two
@@ -993,8 +994,8 @@ static void test_determinism(void **state)
     (void)state;
     const vcart_bicycle_segment b = {.length = 1.0, .velocity = 0.5, .acceleration = 0.5,
                                      .curvature = 0.7};
-    sim_robot_state s1 = drive_one(false, &b, VCART_OK);
-    sim_robot_state s2 = drive_one(false, &b, VCART_OK);
+    plant_robot_state s1 = drive_one(false, &b, VCART_OK);
+    plant_robot_state s2 = drive_one(false, &b, VCART_OK);
     assert_memory_equal(&s1.x, &s2.x, sizeof s1.x);
     assert_memory_equal(&s1.yaw, &s2.yaw, sizeof s1.yaw);
     assert_int_equal(s1.encoder[0], s2.encoder[0]);

@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim/world.h"
+#include "world.h"
 
 #define DEG (M_PI / 180.0)
 #define FIXTURES MARIE_SOURCE_DIR "/tests/fixtures/"
@@ -30,7 +30,7 @@
     } while (0)
 
 /* Field by field: padding bytes of copied structs are unspecified. */
-static void assert_motor_equal(const sim_motor_def *a, const sim_motor_def *b)
+static void assert_motor_equal(const world_motor_def *a, const world_motor_def *b)
 {
     assert_near(a->resistance, b->resistance, 0.0);
     assert_near(a->inductance, b->inductance, 0.0);
@@ -46,7 +46,7 @@ static void assert_motor_equal(const sim_motor_def *a, const sim_motor_def *b)
     assert_int_equal(a->encoder_ticks, b->encoder_ticks);
 }
 
-static void assert_pid_equal(const sim_pid_def *a, const sim_pid_def *b)
+static void assert_pid_equal(const world_pid_def *a, const world_pid_def *b)
 {
     assert_int_equal(a->kp, b->kp);
     assert_int_equal(a->ki, b->ki);
@@ -64,11 +64,11 @@ static void expect_error(const char *name, int line, int col, const char *word1,
 {
     char path[1024], err[2048] = "", prefix[1100];
     snprintf(path, sizeof path, FIXTURES "%s", name);
-    sim_world w;
-    sim_world before;
+    world_db w;
+    world_db before;
     memset(&w, 0x5a, sizeof w);
     memcpy(&before, &w, sizeof w);
-    int rc = sim_world_load(path, &w, err, sizeof err);
+    int rc = world_load(path, &w, err, sizeof err);
     print_message("%s -> %s\n", name, err);
     assert_int_equal(rc, -1);
     /* A failed load leaves the output untouched. */
@@ -158,11 +158,11 @@ static void test_robot_in_obstacle(void **state)
 
     /* Facing +x it spans 2.3..3.3, clear; a shelf above its 0.5 m top is no obstacle. */
     char err[1024];
-    sim_world w;
-    assert_int_equal(sim_world_load(FIXTURES "world_robot_clear.yaml", &w, err, sizeof err), 0);
+    world_db w;
+    assert_int_equal(world_load(FIXTURES "world_robot_clear.yaml", &w, err, sizeof err), 0);
     assert_int_equal(w.nrobots, 2);
     assert_int_equal(w.nobstacles, 2);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 static void test_syntax_error(void **state)
@@ -176,8 +176,8 @@ static void test_robot_type_error(void **state)
 {
     (void)state;
     char err[2048];
-    sim_world w;
-    assert_int_equal(sim_world_load(FIXTURES "world_bad_type.yaml", &w, err, sizeof err), -1);
+    world_db w;
+    assert_int_equal(world_load(FIXTURES "world_bad_type.yaml", &w, err, sizeof err), -1);
     print_message("%s\n", err);
     /* The location is in the type file; the note says which robot wanted it. */
     const char *expect = FIXTURES "robots/world_bad_sensor.yaml:7:11: ";
@@ -190,8 +190,8 @@ static void test_missing_file(void **state)
 {
     (void)state;
     char err[1024];
-    sim_world w;
-    assert_int_equal(sim_world_load(FIXTURES "world_no_such_file.yaml", &w, err, sizeof err), -1);
+    world_db w;
+    assert_int_equal(world_load(FIXTURES "world_no_such_file.yaml", &w, err, sizeof err), -1);
     assert_non_null(strstr(err, "world_no_such_file.yaml"));
     assert_non_null(strstr(err, "cannot read"));
 }
@@ -201,8 +201,8 @@ static void expect_type_error(const char *name, int line, int col, const char *w
 {
     char path[1024], err[2048] = "", prefix[1100];
     snprintf(path, sizeof path, FIXTURES "robots/%s", name);
-    sim_robot_type t;
-    assert_int_equal(sim_robot_type_load(path, &t, err, sizeof err), -1);
+    world_robot_type t;
+    assert_int_equal(world_robot_type_load(path, &t, err, sizeof err), -1);
     print_message("%s -> %s\n", name, err);
     snprintf(prefix, sizeof prefix, "%s:%d:%d: ", path, line, col);
     assert_true(strncmp(err, prefix, strlen(prefix)) == 0);
@@ -221,9 +221,9 @@ static void test_minimal_world(void **state)
 {
     (void)state;
     char err[1024];
-    sim_world w;
+    world_db w;
     /* Empty optional lists ("obstacles:" and "robots: ~") are simply empty. */
-    assert_int_equal(sim_world_load(FIXTURES "world_minimal.yaml", &w, err, sizeof err), 0);
+    assert_int_equal(world_load(FIXTURES "world_minimal.yaml", &w, err, sizeof err), 0);
     assert_string_equal(w.name, "world_minimal");
     assert_int_equal(w.nobstacles, 0);
     assert_int_equal(w.nrobots, 0);
@@ -233,31 +233,31 @@ static void test_minimal_world(void **state)
     assert_near(w.materials[0].sound_roughness, 0.1, 0.0);
     assert_near(w.materials[0].light_reflectivity, 0.5, 0.0);
     assert_near(w.materials[0].friction, 0.8, 0.0);
-    sim_mesh m;
-    assert_int_equal(sim_mesh_world(&w, &m, err, sizeof err), 0);
+    world_mesh m;
+    assert_int_equal(world_mesh_world(&w, &m, err, sizeof err), 0);
     assert_int_equal(m.ntris, 0);
-    sim_mesh_free(&m);
-    sim_world_free(&w);
+    world_mesh_free(&m);
+    world_free(&w);
 }
 
 /* Every polygon of the world is stored counter-clockwise. */
-static void assert_all_ccw(const sim_world *w)
+static void assert_all_ccw(const world_db *w)
 {
     for (int i = 0; i < w->nobstacles; i++)
-        assert_true(sim_polygon_area(w->obstacles[i].shape.v, w->obstacles[i].shape.n) > 0.0);
+        assert_true(world_polygon_area(w->obstacles[i].shape.v, w->obstacles[i].shape.n) > 0.0);
     for (int i = 0; i < w->floor.nregions; i++)
-        assert_true(sim_polygon_area(w->floor.regions[i].shape.v, w->floor.regions[i].shape.n) >
+        assert_true(world_polygon_area(w->floor.regions[i].shape.v, w->floor.regions[i].shape.n) >
                     0.0);
     for (int i = 0; i < w->ntypes; i++)
-        assert_true(sim_polygon_area(w->types[i].shape.v, w->types[i].shape.n) > 0.0);
+        assert_true(world_polygon_area(w->types[i].shape.v, w->types[i].shape.n) > 0.0);
 }
 
 static void test_hall(void **state)
 {
     (void)state;
     char err[1024];
-    sim_world w;
-    assert_int_equal(sim_world_load(WORLDS "hall.yaml", &w, err, sizeof err), 0);
+    world_db w;
+    assert_int_equal(world_load(WORLDS "hall.yaml", &w, err, sizeof err), 0);
     assert_string_equal(w.name, "hall");
     assert_int_equal(w.nmaterials, 7);
     assert_int_equal(w.nobstacles, 21);
@@ -272,18 +272,18 @@ static void test_hall(void **state)
     assert_near(w.floor.max.y - w.floor.min.y, 20.0, 0.0);
 
     /* The glass wall barely returns laser light. */
-    int glass = sim_world_find_material(&w, "glass");
+    int glass = world_find_material(&w, "glass");
     assert_true(glass >= 0);
     assert_near(w.materials[glass].light_reflectivity, 0.05, 0.0);
     assert_true(w.materials[glass].color[2] > 0.0f);
-    assert_int_equal(sim_world_find_material(&w, "unobtainium"), -1);
+    assert_int_equal(world_find_material(&w, "unobtainium"), -1);
 
     /* Pillar 1 is 0.5 m square from 0 to 3 m; the table top floats at 0.70..0.75. */
-    const sim_obstacle *p = &w.obstacles[4];
+    const world_obstacle *p = &w.obstacles[4];
     assert_string_equal(p->name, "pillar1");
-    assert_near(sim_polygon_area(p->shape.v, p->shape.n), 0.25, 1e-12);
+    assert_near(world_polygon_area(p->shape.v, p->shape.n), 0.25, 1e-12);
     assert_near(p->z_top, 3.0, 0.0);
-    const sim_obstacle *top = NULL;
+    const world_obstacle *top = NULL;
     for (int i = 0; i < w.nobstacles; i++)
         if (!strcmp(w.obstacles[i].name, "table_top"))
             top = &w.obstacles[i];
@@ -292,46 +292,46 @@ static void test_hall(void **state)
     assert_near(top->z_top, 0.75, 0.0);
 
     /* The L-shaped press: area 3 x 1 + 1 x 2 = 5 m^2. */
-    const sim_obstacle *press = &w.obstacles[11];
+    const world_obstacle *press = &w.obstacles[11];
     assert_string_equal(press->name, "press");
     assert_int_equal(press->shape.n, 6);
-    assert_near(sim_polygon_area(press->shape.v, press->shape.n), 5.0, 1e-12);
+    assert_near(world_polygon_area(press->shape.v, press->shape.n), 5.0, 1e-12);
 
     /* Degrees in the file, radians in memory. */
-    int c2 = sim_world_find_robot(&w, "cart2");
+    int c2 = world_find_robot(&w, "cart2");
     assert_int_equal(c2, 1);
     assert_near(w.robots[c2].yaw, M_PI / 2.0, 1e-15);
     assert_near(w.robots[c2].x, -6.0, 0.0);
-    assert_int_equal(sim_world_find_robot(&w, "cart3"), -1);
+    assert_int_equal(world_find_robot(&w, "cart3"), -1);
 
     /* Oil under (-0.5, -5); plain floor elsewhere. */
-    int oil = sim_world_find_material(&w, "oil");
-    assert_int_equal(sim_floor_material_at(&w, -0.5, -5.0), oil);
+    int oil = world_find_material(&w, "oil");
+    assert_int_equal(world_floor_material_at(&w, -0.5, -5.0), oil);
     assert_near(w.materials[oil].friction, 0.2, 0.0);
-    assert_int_equal(sim_floor_material_at(&w, 5.0, 5.0), sim_world_find_material(&w, "floor"));
+    assert_int_equal(world_floor_material_at(&w, 5.0, 5.0), world_find_material(&w, "floor"));
 
     /* Both carts share the one marie type with its 32 sensors. */
-    const sim_robot_type *t = &w.types[w.robots[0].type];
+    const world_robot_type *t = &w.types[w.robots[0].type];
     assert_int_equal(w.robots[0].type, w.robots[1].type);
     assert_string_equal(t->name, "marie");
-    assert_int_equal(sim_world_find_type(&w, "marie"), 0);
+    assert_int_equal(world_find_type(&w, "marie"), 0);
     assert_int_equal(t->nsensors, 32);
-    sim_world_free(&w);
+    world_free(&w);
     assert_int_equal(w.nobstacles, 0);
-    sim_world_free(&w); /* safe twice */
+    world_free(&w); /* safe twice */
 }
 
 static void test_other_worlds(void **state)
 {
     (void)state;
     char err[1024];
-    sim_world w;
-    assert_int_equal(sim_world_load(WORLDS "corridor.yaml", &w, err, sizeof err), 0);
+    world_db w;
+    assert_int_equal(world_load(WORLDS "corridor.yaml", &w, err, sizeof err), 0);
     assert_int_equal(w.nrobots, 1);
     assert_all_ccw(&w);
-    sim_world_free(&w);
+    world_free(&w);
 
-    assert_int_equal(sim_world_load(WORLDS "gridfloor.yaml", &w, err, sizeof err), 0);
+    assert_int_equal(world_load(WORLDS "gridfloor.yaml", &w, err, sizeof err), 0);
     assert_true(w.floor.grid.enabled);
     assert_near(w.floor.grid.spacing, 1.0, 0.0);
     assert_near(w.floor.grid.line_width, 0.02, 0.0);
@@ -343,15 +343,15 @@ static void test_other_worlds(void **state)
     for (int i = 0; i < w.nmaterials; i++)
         for (int k = 0; k < 3; k++)
             assert_true(w.materials[i].color[k] >= 0.0f && w.materials[i].color[k] <= 1.0f);
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 static void test_lookup_and_ccw(void **state)
 {
     (void)state;
     char err[1024];
-    sim_world w;
-    assert_int_equal(sim_world_load(FIXTURES "world_lookup.yaml", &w, err, sizeof err), 0);
+    world_db w;
+    assert_int_equal(world_load(FIXTURES "world_lookup.yaml", &w, err, sizeof err), 0);
     /* "marie" is not beside the fixture: it comes from the project's worlds/robots. */
     char real[PATH_MAX];
     assert_non_null(realpath(WORLDS "robots/marie.yaml", real));
@@ -366,23 +366,23 @@ static void test_lookup_and_ccw(void **state)
     assert_near(w.floor.grid.orientation, 30.0 * DEG, 1e-15);
 
     /* The clockwise rectangle (10,10) (10,12) (13,12) (13,10) is stored reversed. */
-    const sim_polygon *s = &w.obstacles[0].shape;
-    assert_near(sim_polygon_area(s->v, s->n), 6.0, 1e-12);
+    const world_polygon *s = &w.obstacles[0].shape;
+    assert_near(world_polygon_area(s->v, s->n), 6.0, 1e-12);
     const double ex[4] = {13, 13, 10, 10}, ey[4] = {10, 12, 12, 10};
     for (int i = 0; i < 4; i++) {
         assert_near(s->v[i].x, ex[i], 0.0);
         assert_near(s->v[i].y, ey[i], 0.0);
     }
-    sim_world_free(&w);
+    world_free(&w);
 }
 
 static void test_marie_file_matches_defaults(void **state)
 {
     (void)state;
     char err[1024];
-    sim_robot_type f, d;
-    assert_int_equal(sim_robot_type_load(WORLDS "robots/marie.yaml", &f, err, sizeof err), 0);
-    sim_robot_type_default(&d);
+    world_robot_type f, d;
+    assert_int_equal(world_robot_type_load(WORLDS "robots/marie.yaml", &f, err, sizeof err), 0);
+    world_robot_type_default(&d);
     assert_string_equal(f.name, d.name);
     assert_int_equal(f.shape.n, d.shape.n);
     assert_memory_equal(f.shape.v, d.shape.v, sizeof *d.shape.v * (size_t)d.shape.n);
@@ -397,7 +397,7 @@ static void test_marie_file_matches_defaults(void **state)
     assert_near(f.pmc.clock_hz, d.pmc.clock_hz, 0.0);
     assert_int_equal(f.pmc.dac_bits, d.pmc.dac_bits);
     assert_int_equal(f.pmc.position_error_limit, d.pmc.position_error_limit);
-    for (int k = 0; k < SIM_AXES; k++)
+    for (int k = 0; k < WORLD_AXES; k++)
         assert_pid_equal(&f.pmc.pid[k], &d.pmc.pid[k]);
     assert_int_equal(f.model.drive_encoder_ticks, d.model.drive_encoder_ticks);
     assert_int_equal(f.model.steer_encoder_ticks, d.model.steer_encoder_ticks);
@@ -412,15 +412,15 @@ static void test_marie_file_matches_defaults(void **state)
     /* The default has no sensors; the file has 8 + a ring of 24. */
     assert_int_equal(d.nsensors, 0);
     assert_int_equal(f.nsensors, 32);
-    const sim_sensor_def *laser = &f.sensors[0];
-    assert_int_equal(laser->kind, SIM_SENSOR_LASER);
+    const world_sensor_def *laser = &f.sensors[0];
+    assert_int_equal(laser->kind, WORLD_SENSOR_LASER);
     assert_near(laser->u.laser.fov, M_PI, 1e-15);
     assert_int_equal(laser->u.laser.beams, 361);
     assert_near(laser->x, 0.75, 0.0);
     assert_near(laser->z, 0.3, 0.0);
 
     /* Ring on the 1.0 x 0.6 outline seen from (0.3, 0): 15 degrees apart. */
-    const sim_sensor_def *s0 = &f.sensors[8], *s3 = &f.sensors[11], *s6 = &f.sensors[14],
+    const world_sensor_def *s0 = &f.sensors[8], *s3 = &f.sensors[11], *s6 = &f.sensors[14],
                          *s12 = &f.sensors[20];
     assert_string_equal(s0->name, "sonar0");
     assert_near(s0->x, 0.8, 1e-12);
@@ -438,21 +438,21 @@ static void test_marie_file_matches_defaults(void **state)
     assert_int_equal(f.sensors[8 + 23].u.sonar.group, 3);
     assert_near(s3->u.sonar.frequency, 49400.0, 0.0);
     assert_int_equal(s3->u.sonar.max_reflections, 3);
-    sim_robot_type_free(&f);
-    sim_robot_type_free(&d);
+    world_robot_type_free(&f);
+    world_robot_type_free(&d);
 }
 
 static void test_type_overrides(void **state)
 {
     (void)state;
     char err[1024];
-    sim_robot_type t, d;
-    assert_int_equal(sim_robot_type_load(FIXTURES "robots/world_tiny.yaml", &t, err, sizeof err),
+    world_robot_type t, d;
+    assert_int_equal(world_robot_type_load(FIXTURES "robots/world_tiny.yaml", &t, err, sizeof err),
                      0);
-    sim_robot_type_default(&d);
+    world_robot_type_default(&d);
     assert_string_equal(t.name, "tiny");
     /* Given: shape (stored CCW), wheelbase, steer stop in degrees. */
-    assert_near(sim_polygon_area(t.shape.v, t.shape.n), 0.08, 1e-12);
+    assert_near(world_polygon_area(t.shape.v, t.shape.n), 0.08, 1e-12);
     assert_near(t.chassis.wheelbase, 0.4, 0.0);
     assert_near(t.chassis.max_steer_angle, 30.0 * DEG, 1e-15);
     /* Not given: the MARIE defaults. */
@@ -462,80 +462,80 @@ static void test_type_overrides(void **state)
     assert_near(t.model.wheelbase, 0.4, 0.0);
     assert_near(t.model.max_curvature, tan(35.0 * DEG) / 0.4, 1e-15);
     /* drive sets both wheels, right then refines its ki. */
-    assert_int_equal(t.pmc.pid[SIM_AXIS_LEFT].kp, 10);
-    assert_int_equal(t.pmc.pid[SIM_AXIS_LEFT].ki, d.pmc.pid[SIM_AXIS_LEFT].ki);
-    assert_int_equal(t.pmc.pid[SIM_AXIS_RIGHT].kp, 10);
-    assert_int_equal(t.pmc.pid[SIM_AXIS_RIGHT].ki, 5);
-    assert_pid_equal(&t.pmc.pid[SIM_AXIS_STEER], &d.pmc.pid[SIM_AXIS_STEER]);
+    assert_int_equal(t.pmc.pid[WORLD_AXIS_LEFT].kp, 10);
+    assert_int_equal(t.pmc.pid[WORLD_AXIS_LEFT].ki, d.pmc.pid[WORLD_AXIS_LEFT].ki);
+    assert_int_equal(t.pmc.pid[WORLD_AXIS_RIGHT].kp, 10);
+    assert_int_equal(t.pmc.pid[WORLD_AXIS_RIGHT].ki, 5);
+    assert_pid_equal(&t.pmc.pid[WORLD_AXIS_STEER], &d.pmc.pid[WORLD_AXIS_STEER]);
 
     assert_int_equal(t.nsensors, 2 + 4);
-    const sim_sensor_def *scan = &t.sensors[0];
+    const world_sensor_def *scan = &t.sensors[0];
     assert_near(scan->yaw, M_PI / 2.0, 1e-15);
     assert_near(scan->u.laser.fov, M_PI / 2.0, 1e-15);
     assert_near(scan->pitch, -10.0 * DEG, 1e-15);
     assert_int_equal(scan->u.laser.beams, 91);
     assert_near(scan->u.laser.max_range, 20.0, 0.0); /* kind default kept */
-    assert_int_equal(t.sensors[1].u.collision.zone, SIM_ZONE_LEFT);
+    assert_int_equal(t.sensors[1].u.collision.zone, WORLD_ZONE_LEFT);
     assert_near(t.sensors[1].u.collision.margin, 0.05, 0.0);
     assert_near(t.sensors[1].rate, 100.0, 0.0);
 
     /* Ring of 4 on a 0.5 m circle round (0.2, 0), first at 45 degrees. */
     for (int i = 0; i < 4; i++) {
-        const sim_sensor_def *s = &t.sensors[2 + i];
+        const world_sensor_def *s = &t.sensors[2 + i];
         double a = (45.0 + 90.0 * i) * DEG;
         char name[16];
         snprintf(name, sizeof name, "ring%d", i);
         assert_string_equal(s->name, name);
-        assert_int_equal(s->kind, SIM_SENSOR_SONAR);
+        assert_int_equal(s->kind, WORLD_SENSOR_SONAR);
         assert_near(s->x, 0.2 + 0.5 * cos(a), 1e-12);
         assert_near(s->y, 0.5 * sin(a), 1e-12);
         assert_near(s->z, 0.25, 0.0);
         assert_near(s->yaw, a, 1e-12);
         assert_int_equal(s->u.sonar.group, i % 2);
     }
-    sim_robot_type_free(&t);
-    sim_robot_type_free(&d);
+    world_robot_type_free(&t);
+    world_robot_type_free(&d);
 }
 
 static void test_defaults(void **state)
 {
     (void)state;
-    sim_robot_type t;
-    sim_robot_type_default(&t);
+    world_robot_type t;
+    world_robot_type_default(&t);
     /* The trapezoid angle aims the arms at the rear axle centre: atan(0.22 / 0.65). */
     assert_near(t.chassis.steer_arm_angle, 18.698982804181117 * DEG, 1e-15);
     assert_near(t.chassis.max_steer_angle, M_PI / 4.0, 1e-15);
     /* 35 degrees of bicycle steering: within what the linkage reaches. */
     assert_near(t.model.max_curvature, tan(35.0 * DEG) / 0.65, 1e-15);
-    assert_near(sim_polygon_area(t.shape.v, t.shape.n), 0.6, 1e-12);
-    assert_true(sim_polygon_contains(t.shape.v, t.shape.n, 0.0, 0.0));
-    assert_false(sim_polygon_contains(t.shape.v, t.shape.n, -0.25, 0.0));
+    assert_near(world_polygon_area(t.shape.v, t.shape.n), 0.6, 1e-12);
+    assert_true(world_polygon_contains(t.shape.v, t.shape.n, 0.0, 0.0));
+    assert_false(world_polygon_contains(t.shape.v, t.shape.n, -0.25, 0.0));
     /* LM628 sample: 2048 / 8 MHz = 256 us. */
     assert_near(2048.0 / t.pmc.clock_hz, 256e-6, 1e-18);
-    assert_int_equal(t.pmc.pid[SIM_AXIS_STEER].kd, 600);
-    sim_robot_type_free(&t);
-    sim_robot_type_free(&t);
+    assert_int_equal(t.pmc.pid[WORLD_AXIS_STEER].kd, 600);
+    world_robot_type_free(&t);
+    world_robot_type_free(&t);
 
-    sim_sensor_def s;
-    sim_sensor_default(&s, SIM_SENSOR_SONAR);
+    world_sensor_def s;
+    world_sensor_default(&s, WORLD_SENSOR_SONAR);
     /* Polaroid 6500: ka = 2 pi f a / c = 17.4 at 343 m/s. */
     double ka = 2.0 * M_PI * s.u.sonar.frequency * s.u.sonar.radius / 343.0;
     assert_near(ka, 17.37, 0.01);
     assert_near(s.u.sonar.max_range, 10.7, 0.0);
     assert_near(s.rate, 10.0, 0.0);
-    sim_sensor_default(&s, SIM_SENSOR_TRANSPONDER);
+    world_sensor_default(&s, WORLD_SENSOR_TRANSPONDER);
     assert_near(s.rate, 100.0, 0.0);
     assert_near(s.u.transponder.radius, 0.3, 0.0);
-    sim_sensor_default(&s, SIM_SENSOR_GRIDLINE);
+    world_sensor_default(&s, WORLD_SENSOR_GRIDLINE);
     assert_near(s.u.gridline.width, 0.1, 0.0);
-    sim_sensor_default(&s, SIM_SENSOR_IDEAL);
+    world_sensor_default(&s, WORLD_SENSOR_IDEAL);
     assert_int_equal(s.u.laser.beams, 1);
     assert_near(s.u.laser.range_noise, 0.0, 0.0);
 
     const char *names[] = {"ideal", "laser", "sonar", "collision", "gridline", "transponder"};
-    for (int k = 0; k < SIM_SENSOR_KINDS; k++)
-        assert_string_equal(sim_sensor_kind_name((sim_sensor_kind)k), names[k]);
-    assert_string_equal(sim_sensor_kind_name(SIM_SENSOR_KINDS), "unknown");
+    for (int k = 0; k < WORLD_SENSOR_KINDS; k++)
+        assert_string_equal(world_sensor_kind_name((world_sensor_kind)k), names[k]);
+    assert_string_equal(world_sensor_kind_name(WORLD_SENSOR_KINDS), "unknown");
 }
 
 static void test_deterministic(void **state)
@@ -543,21 +543,21 @@ static void test_deterministic(void **state)
     (void)state;
     /* Two loads of the same file give identical numbers. */
     char err[1024];
-    sim_world a, b;
-    assert_int_equal(sim_world_load(WORLDS "hall.yaml", &a, err, sizeof err), 0);
-    assert_int_equal(sim_world_load(WORLDS "hall.yaml", &b, err, sizeof err), 0);
+    world_db a, b;
+    assert_int_equal(world_load(WORLDS "hall.yaml", &a, err, sizeof err), 0);
+    assert_int_equal(world_load(WORLDS "hall.yaml", &b, err, sizeof err), 0);
     for (int i = 0; i < a.nobstacles; i++)
         assert_memory_equal(a.obstacles[i].shape.v, b.obstacles[i].shape.v,
-                            sizeof(sim_vec2) * (size_t)a.obstacles[i].shape.n);
+                            sizeof(world_vec2) * (size_t)a.obstacles[i].shape.n);
     for (int i = 0; i < a.types[0].nsensors; i++) {
-        const sim_sensor_def *p = &a.types[0].sensors[i], *q = &b.types[0].sensors[i];
+        const world_sensor_def *p = &a.types[0].sensors[i], *q = &b.types[0].sensors[i];
         assert_string_equal(p->name, q->name);
         assert_memory_equal(&p->x, &q->x, sizeof p->x);
         assert_memory_equal(&p->y, &q->y, sizeof p->y);
         assert_memory_equal(&p->yaw, &q->yaw, sizeof p->yaw);
     }
-    sim_world_free(&a);
-    sim_world_free(&b);
+    world_free(&a);
+    world_free(&b);
 }
 
 int main(void)

@@ -1,19 +1,11 @@
-# The marie command: one file per subcommand (cmd_<name>.c), dispatched by marie.c.
-file(GLOB MARIE_CMD_SOURCES CONFIGURE_DEPENDS cmd_*.c bench*.c)
-add_executable(marie marie.c cmd_common.c ${MARIE_CMD_SOURCES})
-target_compile_definitions(marie PRIVATE MARIE_VERSION="${PROJECT_VERSION}")
-foreach(src IN LISTS MARIE_CMD_SOURCES)
-  get_filename_component(name ${src} NAME_WE)
-  if(name MATCHES "^cmd_")
-    string(TOUPPER ${name} up)
-    target_compile_definitions(marie PRIVATE MARIE_HAVE_${up})
-  endif()
-endforeach()
-foreach(lib marie_sim marie_render marie_sensors marie_vcart marie_pmc marie_plant marie_world)
-  if(TARGET ${lib})
-    target_link_libraries(marie PRIVATE ${lib})
-  endif()
-endforeach()
-target_link_libraries(marie PRIVATE PkgConfig::JANSSON PkgConfig::PNG ${MATH_LIBRARY})
+# The marie command: one file per subcommand (cmd_<name>.c), dispatched by
+# marie.c; bench_<layer>.c measures one layer for `marie bench`.
+add_executable(marie
+  marie.c cmd_common.c cmd_bench.c cmd_check.c cmd_diff.c cmd_render.c cmd_run.c cmd_sense.c
+  bench_embree.c bench_plant.c bench_render.c bench_scenario.c bench_sensors.c bench_sonar.c)
+target_include_directories(marie PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(marie PRIVATE ${MARIE_WARNINGS})
+target_compile_definitions(marie PRIVATE MARIE_VERSION="${PROJECT_VERSION}"
+  MARIE_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
+target_link_libraries(marie PRIVATE marie_sim_static embree PkgConfig::JANSSON PkgConfig::PNG ${MATH_LIBRARY})
 install(TARGETS marie RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-target_compile_definitions(marie PRIVATE MARIE_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")

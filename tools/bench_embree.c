@@ -1,9 +1,9 @@
 /* bench_embree.c - the poses and the bare rtcIntersect1 loop of `marie bench`. */
 #include <math.h>
 
-#include "tools/bench_embree.h"
+#include "bench_embree_priv.h"
 
-void bench_ray_poses(const sim_world *w, int n, double *x, double *y, double *yaw)
+void bench_ray_poses(const world_db *w, int n, double *x, double *y, double *yaw)
 {
     for (int k = 0; k < n; k++) {
         x[k] = w->robots[0].x + 0.5 * k;

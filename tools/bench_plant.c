@@ -9,11 +9,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim/plant.h"
-#include "tools/bench.h"
+#include "plant.h"
+#include "bench_priv.h"
 
 /* A flat concrete floor with n default carts in a row. */
-static int flat_world(sim_world *w, int n)
+static int flat_world(world_db *w, int n)
 {
     memset(w, 0, sizeof *w);
     snprintf(w->name, sizeof w->name, "bench-flat");
@@ -25,10 +25,10 @@ static int flat_world(sim_world *w, int n)
     w->robots = calloc((size_t)n, sizeof *w->robots);
     if (!w->materials || !w->types || !w->robots)
         return -1;
-    w->materials[0] = (sim_material){.name = "concrete", .friction = 0.8};
-    w->floor.min = (sim_vec2){-100, -100};
-    w->floor.max = (sim_vec2){100, 100};
-    sim_robot_type_default(&w->types[0]);
+    w->materials[0] = (world_material){.name = "concrete", .friction = 0.8};
+    w->floor.min = (world_vec2){-100, -100};
+    w->floor.max = (world_vec2){100, 100};
+    world_robot_type_default(&w->types[0]);
     for (int i = 0; i < n; i++) {
         snprintf(w->robots[i].name, sizeof w->robots[i].name, "cart%d", i);
         w->robots[i].y = 4.0 * i;
@@ -37,41 +37,41 @@ static int flat_world(sim_world *w, int n)
 }
 
 /* Inputs of one step: half voltage, steering proportional to a sweep error. */
-static void inputs(sim_plant *p, int n, long k)
+static void inputs(plant_world *p, int n, long k)
 {
     for (int i = 0; i < n; i++) {
-        sim_robot_state s;
-        sim_plant_state(p, i, &s);
+        plant_robot_state s;
+        plant_state(p, i, &s);
         double target = 0.2 * sin(1e-3 * (double)k); /* rad */
         double u = 3.0 * (target - s.steer_left);
-        sim_plant_set_output(p, i, SIM_AXIS_LEFT, 0.5);
-        sim_plant_set_output(p, i, SIM_AXIS_RIGHT, 0.5);
-        sim_plant_set_output(p, i, SIM_AXIS_STEER, fmax(fmin(u, 1.0), -1.0));
+        plant_set_output(p, i, WORLD_AXIS_LEFT, 0.5);
+        plant_set_output(p, i, WORLD_AXIS_RIGHT, 0.5);
+        plant_set_output(p, i, WORLD_AXIS_STEER, fmax(fmin(u, 1.0), -1.0));
     }
 }
 
 /* Microseconds per cart and step over about `seconds`, or NAN on failure. */
 static double measure(int n, double seconds)
 {
-    sim_world w;
+    world_db w;
     char err[512] = "";
     if (flat_world(&w, n)) {
-        sim_world_free(&w);
+        world_free(&w);
         fprintf(stderr, "bench plant: out of memory\n");
         return NAN;
     }
-    sim_plant_def def = sim_plant_default_def();
-    sim_plant *p = sim_plant_create(&w, &def, err, sizeof err);
+    plant_def def = plant_default_def();
+    plant_world *p = plant_create(&w, &def, err, sizeof err);
     if (!p) {
         fprintf(stderr, "bench plant: %s\n", err);
-        sim_world_free(&w);
+        world_free(&w);
         return NAN;
     }
     long k = 0;
     /* Warm up: the carts under way, ODE's work memory grown. */
     for (; k < 200; k++) {
         inputs(p, n, k);
-        if (sim_plant_step(p, err, sizeof err))
+        if (plant_step(p, err, sizeof err))
             goto failed;
     }
     /* Only the steps are timed; reading the state and setting inputs is not. */
@@ -81,19 +81,19 @@ static double measure(int n, double seconds)
         for (int j = 0; j < 100; j++, k++, steps++) {
             inputs(p, n, k);
             double t0 = bench_now();
-            int rc = sim_plant_step(p, err, sizeof err);
+            int rc = plant_step(p, err, sizeof err);
             spent += bench_now() - t0;
             if (rc)
                 goto failed;
         }
     }
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    plant_destroy(p);
+    world_free(&w);
     return spent / (double)steps / n * 1e6;
 failed:
     fprintf(stderr, "bench plant: %s\n", err);
-    sim_plant_destroy(p);
-    sim_world_free(&w);
+    plant_destroy(p);
+    world_free(&w);
     return NAN;
 }
 

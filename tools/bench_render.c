@@ -17,13 +17,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "render/render.h"
-#include "sensors/sensors.h"
-#include "sim/world.h"
-#include "tools/bench.h"
+#include "render.h"
+#include "sensors.h"
+#include "world.h"
+#include "bench_priv.h"
 
 typedef struct bench_scene {
-    sim_world w;
+    world_db w;
     sensors_scene *scene;
     sensors_sim *ss;
     render_robot_state *st;
@@ -35,7 +35,7 @@ typedef struct bench_scene {
 static render_frame frame_at(bench_scene *b, int i)
 {
     if (b->w.nrobots > 0) {
-        const sim_robot *r = &b->w.robots[0];
+        const world_robot *r = &b->w.robots[0];
         double d = 0.05 * i;
         b->st[0].x = r->x + d * cos(r->yaw);
         b->st[0].y = r->y + d * sin(r->yaw);
@@ -202,7 +202,7 @@ static int measure(bench_report *r)
 {
     char err[2048];
     bench_scene b = {0};
-    if (sim_world_load(r->world, &b.w, err, sizeof err)) {
+    if (world_load(r->world, &b.w, err, sizeof err)) {
         fprintf(stderr, "bench render: %s\n", err);
         return -1;
     }
@@ -212,7 +212,7 @@ static int measure(bench_report *r)
     if (!mkdtemp(b.dir)) {
         fprintf(stderr, "bench render: cannot create a scratch directory in %s\n",
                 tmp && tmp[0] ? tmp : "/tmp");
-        sim_world_free(&b.w);
+        world_free(&b.w);
         return -1;
     }
     b.gl = render_gl_available(RENDER_GL_OSMESA, err, sizeof err) ? RENDER_GL_OSMESA : RENDER_GL_EGL;
@@ -236,7 +236,7 @@ done:
     sensors_sim_destroy(b.ss);
     sensors_scene_destroy(b.scene);
     free(b.st);
-    sim_world_free(&b.w);
+    world_free(&b.w);
     return status;
 }
 

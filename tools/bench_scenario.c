@@ -14,8 +14,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "sim/sim.h"
-#include "tools/bench.h"
+#include "sim.h"
+#include "bench_priv.h"
 
 /* What the child sends back through the pipe. */
 typedef struct child_result {
@@ -36,8 +36,8 @@ static int run_child(const char *world, double duration, bool frames, double *rt
         close(fd[0]);
         child_result cr = {.rtf = NAN, .rc = 3};
         char err[2048], dir[] = "/tmp/marie-bench-XXXXXX";
-        sim_world w = {0};
-        if (!mkdtemp(dir) || sim_world_load(world, &w, err, sizeof err)) {
+        world_db w = {0};
+        if (!mkdtemp(dir) || world_load(world, &w, err, sizeof err)) {
             fprintf(stderr, "bench: %s\n", err);
         } else {
             int nrobots = w.nrobots;
@@ -46,7 +46,7 @@ static int run_child(const char *world, double duration, bool frames, double *rt
                                .length = 1000, .velocity = 0.5, .acceleration = 0.25,
                                .curvature = 1.0 / 3.0};
             sim_robot_script rs = {.robot = 0, .ncommands = 1, .commands = &cmd,
-                                   .plant = sim_plant_override_none()};
+                                   .plant = plant_override_none()};
             snprintf(rs.name, sizeof rs.name, "%s", w.robots[0].name);
             sim_scenario sc = {.duration = duration, .seed = 1, .physics_rate = 1000,
                                .log_rate = 50, .sensors_log = true, .nrobots = 1,
@@ -68,7 +68,7 @@ static int run_child(const char *world, double duration, bool frames, double *rt
                 fprintf(stderr, "bench: %s\n", err);
             cr.rtf = res.real_time_factor;
             w.nrobots = nrobots;
-            sim_world_free(&w);
+            world_free(&w);
             char cmdline[256];
             snprintf(cmdline, sizeof cmdline, "rm -rf '%s'", dir);
             if (system(cmdline))

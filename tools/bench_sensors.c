@@ -14,23 +14,23 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sensors/scene_priv.h"
-#include "sensors/sensors.h"
-#include "tools/bench.h"
-#include "tools/bench_embree.h"
+#include "scene_priv.h"
+#include "sensors.h"
+#include "bench_priv.h"
+#include "bench_embree_priv.h"
 
 #define POSES 16
 #define BEAMS 361
 
 /* Keeps only the lasers of every robot type, each with BEAMS beams. */
-static int lasers_only(sim_world *w)
+static int lasers_only(world_db *w)
 {
     int kept = 0;
     for (int i = 0; i < w->ntypes; i++) {
-        sim_robot_type *t = &w->types[i];
+        world_robot_type *t = &w->types[i];
         int n = 0;
         for (int j = 0; j < t->nsensors; j++)
-            if (t->sensors[j].kind == SIM_SENSOR_LASER) {
+            if (t->sensors[j].kind == WORLD_SENSOR_LASER) {
                 t->sensors[n] = t->sensors[j];
                 t->sensors[n++].u.laser.beams = BEAMS;
             }
@@ -43,14 +43,14 @@ static int lasers_only(sim_world *w)
 
 /* The rays of every laser reading, as the bare loop hands them to Embree. */
 static long prepare_rays(const sensors_scene *scene, const sensors_sim *ss,
-                         const sim_world *w, struct RTCRayHit *rays)
+                         const world_db *w, struct RTCRayHit *rays)
 {
     long n = 0;
     for (int r = 0; r < w->nrobots; r++) {
-        const sim_robot_type *t = &w->types[w->robots[r].type];
+        const world_robot_type *t = &w->types[w->robots[r].type];
         for (int j = 0; j < t->nsensors; j++) {
             const sensors_reading *rd = sensors_get(ss, r, j);
-            const sim_sensor_def *d = &t->sensors[j];
+            const world_sensor_def *d = &t->sensors[j];
             double cp = cos(d->pitch), sp = sin(d->pitch);
             double cy = cos(rd->mount[3]), sy = sin(rd->mount[3]);
             for (int i = 0; i < rd->nbeams; i++, n++) {
@@ -76,16 +76,16 @@ static long prepare_rays(const sensors_scene *scene, const sensors_sim *ss,
 
 int bench_sensors(bench_report *rep)
 {
-    sim_world w;
+    world_db w;
     char err[1024];
-    if (sim_world_load(rep->world, &w, err, sizeof err)) {
+    if (world_load(rep->world, &w, err, sizeof err)) {
         fprintf(stderr, "bench sensors: %s\n", err);
         return -1;
     }
     int nlasers = lasers_only(&w);
     if (w.nrobots < 1 || nlasers < 1) {
         fprintf(stderr, "bench sensors: %s has no robot with a laser\n", rep->world);
-        sim_world_free(&w);
+        world_free(&w);
         return -1;
     }
     sensors_scene *scene = sensors_scene_create(&w, err, sizeof err);
@@ -93,7 +93,7 @@ int bench_sensors(bench_report *rep)
     if (!ss) {
         fprintf(stderr, "bench sensors: %s\n", err);
         sensors_scene_destroy(scene);
-        sim_world_free(&w);
+        world_free(&w);
         return -1;
     }
     /* Poses around the world's robot 0, turning a full circle. */
@@ -116,7 +116,7 @@ int bench_sensors(bench_report *rep)
         fprintf(stderr, "bench sensors: out of memory\n");
         sensors_sim_destroy(ss);
         sensors_scene_destroy(scene);
-        sim_world_free(&w);
+        world_free(&w);
         return -1;
     }
     double layer_s = 0.0, bare_s = 0.0, sink = 0.0;
@@ -147,6 +147,6 @@ int bench_sensors(bench_report *rep)
         fprintf(stderr, "bench sensors: unexpected negative distance sum\n");
     sensors_sim_destroy(ss);
     sensors_scene_destroy(scene);
-    sim_world_free(&w);
+    world_free(&w);
     return 0;
 }

@@ -16,10 +16,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sensors/scene_priv.h"
-#include "sensors/sensors.h"
-#include "tools/bench.h"
-#include "tools/bench_embree.h"
+#include "scene_priv.h"
+#include "sensors.h"
+#include "bench_priv.h"
+#include "bench_embree_priv.h"
 
 #define POSES 8
 #define MAX_TX 64
@@ -28,7 +28,7 @@
 typedef struct ring {
     int n;
     int sensor[MAX_TX];          /* index in the type's sensors */
-    const sim_sensor_def *def[MAX_TX];
+    const world_sensor_def *def[MAX_TX];
     int groups;                  /* 1 + highest group */
     sensors_sonar_tx tx[MAX_TX]; /* at the current pose */
     uint64_t rng[MAX_TX];
@@ -37,12 +37,12 @@ typedef struct ring {
 } ring;
 
 /* The sonars of robot 0's type. */
-static int ring_init(ring *rg, const sim_world *w)
+static int ring_init(ring *rg, const world_db *w)
 {
     memset(rg, 0, sizeof *rg);
-    const sim_robot_type *t = &w->types[w->robots[0].type];
+    const world_robot_type *t = &w->types[w->robots[0].type];
     for (int j = 0; j < t->nsensors && rg->n < MAX_TX; j++) {
-        if (t->sensors[j].kind != SIM_SENSOR_SONAR)
+        if (t->sensors[j].kind != WORLD_SENSOR_SONAR)
             continue;
         rg->sensor[rg->n] = j;
         rg->def[rg->n] = &t->sensors[j];
@@ -50,7 +50,7 @@ static int ring_init(ring *rg, const sim_world *w)
         if (g + 1 > rg->groups)
             rg->groups = g + 1;
         rg->rng[rg->n] = 1000u + (uint64_t)j;
-        rg->out[rg->n].kind = SIM_SENSOR_SONAR;
+        rg->out[rg->n].kind = WORLD_SENSOR_SONAR;
         rg->out[rg->n].echoes = rg->echoes[rg->n];
         rg->n++;
     }
@@ -62,7 +62,7 @@ static void ring_place(ring *rg, double x, double y, double yaw)
 {
     double c = cos(yaw), s = sin(yaw);
     for (int i = 0; i < rg->n; i++) {
-        const sim_sensor_def *d = rg->def[i];
+        const world_sensor_def *d = rg->def[i];
         rg->tx[i] = (sensors_sonar_tx){
             .def = &d->u.sonar,
             .pos = {x + c * d->x - s * d->y, y + s * d->x + c * d->y, d->z},
@@ -124,9 +124,9 @@ static void to_embree(const sensors_scene *s, const sensors_sonar_ray *r, struct
 
 int bench_sonar(bench_report *rep)
 {
-    sim_world w;
+    world_db w;
     char err[1024];
-    if (sim_world_load(rep->world, &w, err, sizeof err)) {
+    if (world_load(rep->world, &w, err, sizeof err)) {
         fprintf(stderr, "bench sonar: %s\n", err);
         return -1;
     }
@@ -134,14 +134,14 @@ int bench_sonar(bench_report *rep)
     if (!rg || w.nrobots < 1 || ring_init(rg, &w) < 1) {
         fprintf(stderr, "bench sonar: %s has no robot with sonars\n", rep->world);
         free(rg);
-        sim_world_free(&w);
+        world_free(&w);
         return -1;
     }
     sensors_scene *s = sensors_scene_create(&w, err, sizeof err);
     if (!s) {
         fprintf(stderr, "bench sonar: %s\n", err);
         free(rg);
-        sim_world_free(&w);
+        world_free(&w);
         return -1;
     }
     /* Poses along free floor from robot 0's start, turning a full circle. */
@@ -165,7 +165,7 @@ int bench_sonar(bench_report *rep)
         free(bare);
         sensors_scene_destroy(s);
         free(rg);
-        sim_world_free(&w);
+        world_free(&w);
         return -1;
     }
     /* The bare loop replays each pose's rays with that pose committed. */
@@ -223,6 +223,6 @@ int bench_sonar(bench_report *rep)
     free(bare);
     sensors_scene_destroy(s);
     free(rg);
-    sim_world_free(&w);
+    world_free(&w);
     return 0;
 }

@@ -11,8 +11,8 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "tools/bench.h"
-#include "tools/cmd.h"
+#include "bench_priv.h"
+#include "cmd_priv.h"
 
 typedef struct figure {
     const char *key;   /* JSON key */

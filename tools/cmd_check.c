@@ -5,8 +5,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "sim/world.h"
-#include "tools/cmd.h"
+#include "world.h"
+#include "cmd_priv.h"
 
 static void check_usage(FILE *f)
 {
@@ -21,26 +21,26 @@ static void check_usage(FILE *f)
 }
 
 /* One line per robot type: its file and how many sensors of each kind. */
-static void print_type(const sim_robot_type *t)
+static void print_type(const world_robot_type *t)
 {
-    int count[SIM_SENSOR_KINDS] = {0};
+    int count[WORLD_SENSOR_KINDS] = {0};
     for (int i = 0; i < t->nsensors; i++)
-        if ((int)t->sensors[i].kind >= 0 && t->sensors[i].kind < SIM_SENSOR_KINDS)
+        if ((int)t->sensors[i].kind >= 0 && t->sensors[i].kind < WORLD_SENSOR_KINDS)
             count[t->sensors[i].kind]++;
     printf("  %s (%s): %d sensor%s", t->name, t->path[0] ? t->path : "built-in", t->nsensors,
            t->nsensors == 1 ? "" : "s");
     const char *sep = ": ";
-    for (int k = 0; k < SIM_SENSOR_KINDS; k++)
+    for (int k = 0; k < WORLD_SENSOR_KINDS; k++)
         if (count[k]) {
-            printf("%s%d %s", sep, count[k], sim_sensor_kind_name((sim_sensor_kind)k));
+            printf("%s%d %s", sep, count[k], world_sensor_kind_name((world_sensor_kind)k));
             sep = ", ";
         }
     printf("\n");
 }
 
-static void print_summary(const sim_world *w, const sim_mesh *m)
+static void print_summary(const world_db *w, const world_mesh *m)
 {
-    const sim_floor *f = &w->floor;
+    const world_floor *f = &w->floor;
     printf("world: %s (%s)\n", w->name, w->path);
     printf("floor: %g m x %g m, material %s, %d region%s, grid %s, %d transponder%s\n",
            f->max.x - f->min.x, f->max.y - f->min.y, w->materials[f->material].name,
@@ -58,7 +58,7 @@ static void print_summary(const sim_world *w, const sim_mesh *m)
         print_type(&w->types[i]);
     printf("robots: %d\n", w->nrobots);
     for (int i = 0; i < w->nrobots; i++) {
-        const sim_robot *r = &w->robots[i];
+        const world_robot *r = &w->robots[i];
         nsensors += w->types[r->type].nsensors;
         printf("  %s: type %s at x %g m, y %g m, yaw %.6g rad\n", r->name,
                w->types[r->type].name, r->x, r->y, r->yaw);
@@ -93,20 +93,20 @@ int cmd_check(int argc, char **argv)
         return 2;
     }
     char err[2048];
-    sim_world w;
-    if (sim_world_load(path, &w, err, sizeof err)) {
+    world_db w;
+    if (world_load(path, &w, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
         return 2;
     }
-    sim_mesh m;
-    if (sim_mesh_world(&w, &m, err, sizeof err)) {
+    world_mesh m;
+    if (world_mesh_world(&w, &m, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
-        sim_world_free(&w);
+        world_free(&w);
         return 2;
     }
     if (!quiet)
         print_summary(&w, &m);
-    sim_mesh_free(&m);
-    sim_world_free(&w);
+    world_mesh_free(&m);
+    world_free(&w);
     return 0;
 }

@@ -5,8 +5,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "tools/bench.h"
-#include "tools/cmd.h"
+#include "bench_priv.h"
+#include "cmd_priv.h"
 
 /* Parses one finite number ending at a ',' or the end of the string. */
 static int parse_number(const char **s, double *out, char end)

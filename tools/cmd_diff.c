@@ -10,8 +10,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "render/render.h"
-#include "tools/cmd.h"
+#include "render.h"
+#include "cmd_priv.h"
 
 static void diff_usage(FILE *f)
 {

@@ -9,10 +9,10 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "render/render.h"
-#include "sensors/sensors.h"
-#include "sim/world.h"
-#include "tools/cmd.h"
+#include "render.h"
+#include "sensors.h"
+#include "world.h"
+#include "cmd_priv.h"
 
 static void render_usage(FILE *f)
 {
@@ -191,16 +191,16 @@ static int parse_args(int argc, char **argv, render_args *a)
 }
 
 /* Moves the robots named by --place. */
-static int place_robots(sim_world *w, const render_args *a)
+static int place_robots(world_db *w, const render_args *a)
 {
     for (int i = 0; i < a->nplace; i++) {
-        char name[SIM_NAME_MAX];
+        char name[WORLD_NAME_MAX];
         double x, y, yaw;
         if (cmd_parse_place(a->place[i], name, sizeof name, &x, &y, &yaw)) {
             fprintf(stderr, "marie render: --place %s: use NAME=x,y,yaw_deg\n", a->place[i]);
             return -1;
         }
-        int r = sim_world_find_robot(w, name);
+        int r = world_find_robot(w, name);
         if (r < 0) {
             fprintf(stderr, "marie render: --place %s: no robot '%s' in %s\n", a->place[i], name,
                     w->path);
@@ -214,7 +214,7 @@ static int place_robots(sim_world *w, const render_args *a)
 }
 
 /* Renders and writes; returns the exit status. */
-static int render_world(const sim_world *w, const render_args *a, int robot)
+static int render_world(const world_db *w, const render_args *a, int robot)
 {
     char err[1024];
     int status = 3;
@@ -297,8 +297,8 @@ int cmd_render(int argc, char **argv)
         return 2;
     }
     char err[2048];
-    sim_world w;
-    if (sim_world_load(a.world, &w, err, sizeof err)) {
+    world_db w;
+    if (world_load(a.world, &w, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
         free(a.place);
         return 2;
@@ -306,7 +306,7 @@ int cmd_render(int argc, char **argv)
     int status = 2, robot = 0;
     if (place_robots(&w, &a))
         goto done;
-    if (a.robot && (robot = sim_world_find_robot(&w, a.robot)) < 0) {
+    if (a.robot && (robot = world_find_robot(&w, a.robot)) < 0) {
         fprintf(stderr, "marie render: --robot %s: no such robot in %s\n", a.robot, w.path);
         goto done;
     }
@@ -322,7 +322,7 @@ int cmd_render(int argc, char **argv)
     }
     status = render_world(&w, &a, robot);
 done:
-    sim_world_free(&w);
+    world_free(&w);
     free(a.place);
     return status;
 }

@@ -4,8 +4,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "sim/sim.h"
-#include "tools/cmd.h"
+#include "sim.h"
+#include "cmd_priv.h"
 
 static volatile sig_atomic_t stop_requested;
 
@@ -69,10 +69,10 @@ int cmd_run(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         return 2;
     }
-    sim_world w = {0};
-    if (sim_world_load(sc.world, &w, err, sizeof err) || sim_scenario_bind(&sc, &w, err, sizeof err)) {
+    world_db w = {0};
+    if (world_load(sc.world, &w, err, sizeof err) || sim_scenario_bind(&sc, &w, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
-        sim_world_free(&w);
+        world_free(&w);
         sim_scenario_free(&sc);
         return 2;
     }
@@ -93,7 +93,7 @@ int cmd_run(int argc, char **argv)
         fprintf(stderr, "marie run: %.3f s simulated in %.3f s (%.1fx real time), %ld frames, "
                 "%ld events -> %s\n", res.sim_time, res.wall_time, res.real_time_factor,
                 res.frames, res.events, out);
-    sim_world_free(&w);
+    world_free(&w);
     sim_scenario_free(&sc);
     return rc;
 }

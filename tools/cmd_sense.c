@@ -9,8 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sensors/sensors.h"
-#include "tools/cmd.h"
+#include "sensors.h"
+#include "cmd_priv.h"
 
 static void sense_usage(FILE *f)
 {
@@ -29,23 +29,23 @@ static void sense_usage(FILE *f)
 }
 
 /* The outline of robot r at its pose, in the world; out has room for it. */
-static void outline(const sim_world *w, int r, sim_vec2 *out)
+static void outline(const world_db *w, int r, world_vec2 *out)
 {
-    const sim_robot *rb = &w->robots[r];
-    const sim_polygon *s = &w->types[rb->type].shape;
+    const world_robot *rb = &w->robots[r];
+    const world_polygon *s = &w->types[rb->type].shape;
     double c = cos(rb->yaw), sn = sin(rb->yaw);
     for (int i = 0; i < s->n; i++)
-        out[i] = (sim_vec2){rb->x + c * s->v[i].x - sn * s->v[i].y,
+        out[i] = (world_vec2){rb->x + c * s->v[i].x - sn * s->v[i].y,
                             rb->y + sn * s->v[i].x + c * s->v[i].y};
 }
 
 /* Refuses robots inside obstacles or each other (heights overlapping). 0 or 2. */
-static int check_placement(const sim_world *w)
+static int check_placement(const world_db *w)
 {
     int maxn = 3;
     for (int i = 0; i < w->ntypes; i++)
         maxn = w->types[i].shape.n > maxn ? w->types[i].shape.n : maxn;
-    sim_vec2 *a = malloc(sizeof *a * (size_t)maxn), *b = malloc(sizeof *b * (size_t)maxn);
+    world_vec2 *a = malloc(sizeof *a * (size_t)maxn), *b = malloc(sizeof *b * (size_t)maxn);
     if (!a || !b) {
         free(a);
         free(b);
@@ -54,15 +54,15 @@ static int check_placement(const sim_world *w)
     }
     int rc = 0;
     for (int r = 0; r < w->nrobots && !rc; r++) {
-        const sim_robot *rb = &w->robots[r];
-        const sim_robot_type *t = &w->types[rb->type];
+        const world_robot *rb = &w->robots[r];
+        const world_robot_type *t = &w->types[rb->type];
         if (t->shape.n < 3)
             continue;
         outline(w, r, a);
         for (int i = 0; i < w->nobstacles && !rc; i++) {
-            const sim_obstacle *o = &w->obstacles[i];
+            const world_obstacle *o = &w->obstacles[i];
             if (o->z_bottom < t->shape_top && o->z_top > t->shape_bottom &&
-                sim_polygons_overlap(a, t->shape.n, o->shape.v, o->shape.n)) {
+                world_polygons_overlap(a, t->shape.n, o->shape.v, o->shape.n)) {
                 fprintf(stderr,
                         "marie sense: robot '%s' at x %g m, y %g m, yaw %g deg is inside "
                         "obstacle '%s' (%s:%d); place it on free floor with --place %s=x,y,yaw\n",
@@ -72,11 +72,11 @@ static int check_placement(const sim_world *w)
             }
         }
         for (int q = r + 1; q < w->nrobots && !rc; q++) {
-            const sim_robot_type *u = &w->types[w->robots[q].type];
+            const world_robot_type *u = &w->types[w->robots[q].type];
             if (u->shape.n < 3 || !(u->shape_bottom < t->shape_top && u->shape_top > t->shape_bottom))
                 continue;
             outline(w, q, b);
-            if (sim_polygons_overlap(a, t->shape.n, b, u->shape.n)) {
+            if (world_polygons_overlap(a, t->shape.n, b, u->shape.n)) {
                 fprintf(stderr,
                         "marie sense: robots '%s' and '%s' overlap; move one with --place NAME=x,y,yaw\n",
                         rb->name, w->robots[q].name);
@@ -90,16 +90,16 @@ static int check_placement(const sim_world *w)
 }
 
 /* Applies one --place argument to the loaded world. 0 or 2. */
-static int apply_place(sim_world *w, const char *arg)
+static int apply_place(world_db *w, const char *arg)
 {
-    char name[SIM_NAME_MAX];
+    char name[WORLD_NAME_MAX];
     double x, y, yaw;
     if (cmd_parse_place(arg, name, sizeof name, &x, &y, &yaw)) {
         fprintf(stderr, "marie sense: --place takes NAME=x,y,yaw_deg with finite numbers, got '%s'\n",
                 arg);
         return 2;
     }
-    int r = sim_world_find_robot(w, name);
+    int r = world_find_robot(w, name);
     if (r < 0) {
         fprintf(stderr, "marie sense: --place %s: no robot named '%s' in %s (robots:", arg, name,
                 w->path);
@@ -123,24 +123,24 @@ static void print_num(double v, const char *unit)
 }
 
 /* One reading in words, on one line (the laser's beams on a second). */
-static void print_text(const sim_world *w, const sensors_scene *scene, const sensors_reading *r)
+static void print_text(const world_db *w, const sensors_scene *scene, const sensors_reading *r)
 {
-    const sim_robot_type *t = &w->types[w->robots[r->robot].type];
+    const world_robot_type *t = &w->types[w->robots[r->robot].type];
     printf("%s/%s (%s) at x %.6g m, y %.6g m, z %.6g m, yaw %.6g rad: ",
-           w->robots[r->robot].name, t->sensors[r->sensor].name, sim_sensor_kind_name(r->kind),
+           w->robots[r->robot].name, t->sensors[r->sensor].name, world_sensor_kind_name(r->kind),
            r->mount[0], r->mount[1], r->mount[2], r->mount[3]);
     switch (r->kind) {
-    case SIM_SENSOR_IDEAL:
+    case WORLD_SENSOR_IDEAL:
         printf("range ");
         print_num(r->range, "m");
         printf("\n");
         break;
-    case SIM_SENSOR_SONAR:
+    case WORLD_SENSOR_SONAR:
         printf("range ");
         print_num(r->range, "m");
         printf(", %d echo%s\n", r->nechoes, r->nechoes == 1 ? "" : "es");
         break;
-    case SIM_SENSOR_LASER: {
+    case WORLD_SENSOR_LASER: {
         int nret = 0, nearest = -1;
         for (int i = 0; i < r->nbeams; i++)
             if (isfinite(r->ranges[i])) {
@@ -157,7 +157,7 @@ static void print_text(const sim_world *w, const sensors_scene *scene, const sen
         printf("\n");
         break;
     }
-    case SIM_SENSOR_COLLISION:
+    case WORLD_SENSOR_COLLISION:
         if (!r->contact)
             printf("no contact\n");
         else if (r->contact_obstacle >= 0 || r->contact_robot >= 0)
@@ -166,14 +166,14 @@ static void print_text(const sim_world *w, const sensors_scene *scene, const sen
         else
             printf("contact\n");
         break;
-    case SIM_SENSOR_GRIDLINE:
+    case WORLD_SENSOR_GRIDLINE:
         if (r->on_line)
             printf("on line %d of family %d, offset %.6g m", r->line, r->line_family, r->offset);
         else
             printf("no line");
         printf(", %d crossing%s\n", r->crossings, r->crossings == 1 ? "" : "s");
         break;
-    case SIM_SENSOR_TRANSPONDER:
+    case WORLD_SENSOR_TRANSPONDER:
         if (r->found)
             printf("transponder %d at x %.6g m, y %.6g m (robot frame)\n", r->id, r->rel_x,
                    r->rel_y);
@@ -187,7 +187,7 @@ static void print_text(const sim_world *w, const sensors_scene *scene, const sen
 }
 
 /* Prints every reading as one JSON array. 0, or 3 when out of memory. */
-static int print_json(const sim_world *w, const sensors_sim *ss)
+static int print_json(const world_db *w, const sensors_sim *ss)
 {
     size_t cap = 1 << 16;
     char *buf = malloc(cap);
@@ -269,9 +269,9 @@ int cmd_sense(int argc, char **argv)
         return rc;
     }
 
-    sim_world w;
+    world_db w;
     char err[1024];
-    if (sim_world_load(path, &w, err, sizeof err)) {
+    if (world_load(path, &w, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
         free(places);
         return 2;
@@ -282,7 +282,7 @@ int cmd_sense(int argc, char **argv)
     if (!rc)
         rc = check_placement(&w);
     if (rc) {
-        sim_world_free(&w);
+        world_free(&w);
         return rc;
     }
 
@@ -291,7 +291,7 @@ int cmd_sense(int argc, char **argv)
     if (!ss) {
         fprintf(stderr, "marie sense: %s\n", err);
         sensors_scene_destroy(scene);
-        sim_world_free(&w);
+        world_free(&w);
         return 3;
     }
     sensors_sample_all(ss, 0.0);
@@ -306,6 +306,6 @@ int cmd_sense(int argc, char **argv)
     }
     sensors_sim_destroy(ss);
     sensors_scene_destroy(scene);
-    sim_world_free(&w);
+    world_free(&w);
     return rc;
 }

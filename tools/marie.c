@@ -6,7 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "tools/cmd.h"
+#include "cmd_priv.h"
 
 typedef struct command {
     const char *name;
@@ -15,24 +15,12 @@ typedef struct command {
 } command;
 
 static const command commands[] = {
-#ifdef MARIE_HAVE_CMD_CHECK
     {"check", cmd_check, "load and validate a world and its robot types"},
-#endif
-#ifdef MARIE_HAVE_CMD_RUN
     {"run", cmd_run, "run a scenario: logs, events, sensor readings, frames, plot"},
-#endif
-#ifdef MARIE_HAVE_CMD_SENSE
     {"sense", cmd_sense, "place robots by hand and print what every sensor reports"},
-#endif
-#ifdef MARIE_HAVE_CMD_RENDER
     {"render", cmd_render, "render one frame of a world to PNG"},
-#endif
-#ifdef MARIE_HAVE_CMD_DIFF
     {"diff", cmd_diff, "compare two PNG images, for CI"},
-#endif
-#ifdef MARIE_HAVE_CMD_BENCH
     {"bench", cmd_bench, "measure the speed of every layer in one run"},
-#endif
 };
 
 static void usage(FILE *f)

@@ -1,4 +1,6 @@
-# The virtual cart: SI path segments over the PMC API.
-file(GLOB MARIE_VCART_SOURCES CONFIGURE_DEPENDS *.c)
-add_library(marie_vcart STATIC ${MARIE_VCART_SOURCES})
-target_link_libraries(marie_vcart PUBLIC marie_pmc ${MATH_LIBRARY})
+# The virtual cart: SI path segments over the PMC driver API, and nothing else.
+marie_add_library(vcart
+  SOURCES vcart.c vcart_command.c vcart_drive.c vcart_io.c vcart_model.c
+          vcart_plan.c vcart_safety.c
+  PUBLIC_LAYERS pmc
+  PRIVATE ${MATH_LIBRARY})

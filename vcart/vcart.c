@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "vcart/vcart_priv.h"
+#include "vcart_priv.h"
 
 #define DEG (M_PI / 180.0)
 

@@ -33,12 +33,12 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "pmc/pmc.h"
+#include "pmc.h"
 
 /* The cart's three controlled axes, in the order of vcart_def.axis[]. */
 enum { VCART_AXIS_LEFT = 0, VCART_AXIS_RIGHT = 1, VCART_AXIS_STEER = 2, VCART_AXES = 3 };
 
-/* Bumper zones, in the order (and bit positions) of SIM_ZONE_*. */
+/* Bumper zones, in the order (and bit positions) of WORLD_ZONE_*. */
 enum { VCART_ZONE_FRONT = 0, VCART_ZONE_REAR, VCART_ZONE_LEFT, VCART_ZONE_RIGHT, VCART_ZONES };
 
 /* Latched exceptions: one bit per bumper zone, one for the following error. */
@@ -84,7 +84,7 @@ typedef enum vcart_steer_law {
 
 /*
  * The control model and limits of one cart. Start from vcart_default_def()
- * (the MARIE cart) or vcart_def_from_robot_type().
+ * (the MARIE cart) or sim_vcart_def_from_type().
  */
 typedef struct vcart_def {
     /* Geometry the control model believes. */
@@ -136,15 +136,6 @@ typedef struct vcart_def {
 
 /* The MARIE cart's control model (the values in the comments above). */
 vcart_def vcart_default_def(void);
-
-struct sim_robot_type;
-
-/*
- * Fills *d from a robot type's control model, PMC filters and steering stop
- * (sim/world.h). The only use of the simulator's description; the virtual
- * cart itself does not need it.
- */
-void vcart_def_from_robot_type(vcart_def *d, const struct sim_robot_type *t);
 
 /* 0 if d describes a usable cart; else -1 naming the field and its range in err. */
 int vcart_check_def(const vcart_def *d, char *err, size_t errlen);

@@ -9,7 +9,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "vcart/vcart_priv.h"
+#include "vcart_priv.h"
 
 /* Refuses a command: message in err, an invalid-command event, nothing else changes. */
 static int refuse(vcart *vc, int code, char *err, size_t errlen, const char *fmt, ...)

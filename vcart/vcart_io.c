@@ -18,7 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "vcart/vcart_priv.h"
+#include "vcart_priv.h"
 
 const char *const vcart_axis_names[VCART_AXES] = {"left drive", "right drive", "steering"};
 const char *const vcart_zone_names[VCART_ZONES] = {"front", "rear", "left", "right"};

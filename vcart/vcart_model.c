@@ -9,7 +9,7 @@
 #include <assert.h>
 #include <math.h>
 
-#include "vcart/vcart_priv.h"
+#include "vcart_priv.h"
 
 /* Side of the driven knuckle: +1 left, -1 right. */
 static int side(const vcart_def *d)

@@ -11,7 +11,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "vcart/vcart_priv.h"
+#include "vcart_priv.h"
 
 static void add_phase(vcart_plan *p, double dur, double acc)
 {

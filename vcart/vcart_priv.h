@@ -5,7 +5,7 @@
 #ifndef MARIE_VCART_PRIV_H
 #define MARIE_VCART_PRIV_H
 
-#include "vcart/vcart.h"
+#include "vcart.h"
 
 #define VCART_QUEUE 64
 #define VCART_PHASES 4

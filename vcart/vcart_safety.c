@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "vcart/vcart_priv.h"
+#include "vcart_priv.h"
 
 /* Latches the following-error exception if any axis strayed from its set-point. */
 int vcart_check_following(vcart *vc, double t, const int32_t enc[VCART_AXES], char *err,

@@ -1,0 +1,19 @@
+/*
+ * world_load_priv.h - the parts of the world loader split across files.
+ */
+#ifndef MARIE_WORLD_LOAD_PRIV_H
+#define MARIE_WORLD_LOAD_PRIV_H
+
+#include "world.h"
+#include "yaml_doc.h"
+
+/*
+ * Reads the "sensors" list and the "sonar_ring" shorthand of a robot-type
+ * document into t (appending to its sensors). 0, or -1 with the error in doc.
+ */
+int world_load_sensors(yaml_doc *doc, const yaml_node *root, world_robot_type *t);
+
+/* Reads a polygon: at least 3 [x, y] pairs, simple; returns it counter-clockwise. */
+int world_yaml_polygon(yaml_doc *doc, const yaml_node *n, const char *field, world_polygon *out);
+
+#endif

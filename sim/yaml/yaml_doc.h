@@ -1,0 +1,106 @@
+/*
+ * yaml_doc.h - a YAML document as a small tree that remembers the line and
+ * column of every node, built from libfyaml's event stream, and the typed
+ * field readers that every loader of marie's files shares (worlds, robot
+ * types, scenarios).
+ *
+ * Every reader reports "FILE:LINE:COL: message" into the error buffer of the
+ * yaml_doc and returns -1; the loaders stop at the first error.
+ */
+#ifndef MARIE_YAML_DOC_H
+#define MARIE_YAML_DOC_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+typedef enum yaml_kind { YAML_SCALAR, YAML_SEQ, YAML_MAP } yaml_kind;
+
+typedef struct yaml_node {
+    yaml_kind kind;
+    int line, col;    /* 1-based position of the node's first character */
+    char *text;       /* scalar: its text, NUL-terminated */
+    bool plain;       /* scalar: unquoted (so "null", ".nan" keep their YAML meaning) */
+    int n;            /* sequence items or mapping pairs */
+    int cap;          /* room in item and key */
+    struct yaml_node **item; /* sequence items; mapping values */
+    struct yaml_node **key;  /* mapping keys (scalars) */
+} yaml_node;
+
+typedef struct yaml_doc {
+    const char *path;   /* file name used in messages */
+    yaml_node *root;    /* NULL for an empty document */
+    yaml_node **all;    /* every node, for freeing (aliases share nodes) */
+    int nall, capall;
+    char *err;          /* the caller's error buffer */
+    size_t errlen;
+} yaml_doc;
+
+/* Parses the file into doc. 0, or -1 with "FILE:LINE:COL: message" in err. */
+int yaml_load_file(yaml_doc *doc, const char *path, char *err, size_t errlen);
+void yaml_doc_free(yaml_doc *doc);
+
+/* Writes "FILE:LINE:COL: message" about node n (or the file if NULL); returns -1. */
+int yaml_error(yaml_doc *doc, const yaml_node *n, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* Value of key in mapping m, or NULL. */
+yaml_node *yaml_get(const yaml_node *m, const char *key);
+
+/* True for an empty value ("key:" alone, ~ or null): an optional list left empty. */
+bool yaml_is_null(const yaml_node *n);
+
+/*
+ * Refuses any key of mapping m not in the NULL-terminated list; `what`
+ * names the mapping in the message ("obstacle", "sensor 'front'").
+ */
+int yaml_check_keys(yaml_doc *doc, const yaml_node *m, const char *what,
+                    const char *const *allowed);
+
+/* Requires node n to be a mapping / sequence; `field` names it in the message. */
+int yaml_expect_map(yaml_doc *doc, const yaml_node *n, const char *field);
+int yaml_expect_seq(yaml_doc *doc, const yaml_node *n, const char *field);
+
+/* Reads a finite number (refuses NaN, infinities and overflow such as 1e999). */
+int yaml_number(yaml_doc *doc, const yaml_node *n, const char *field, double *out);
+/* Reads an integer within [lo, hi]. */
+int yaml_int(yaml_doc *doc, const yaml_node *n, const char *field, long lo, long hi,
+             long *out);
+/* Reads true/false. */
+int yaml_bool(yaml_doc *doc, const yaml_node *n, const char *field, bool *out);
+/* Reads a non-empty string shorter than len into out. */
+int yaml_string(yaml_doc *doc, const yaml_node *n, const char *field, char *out,
+                size_t len);
+
+/*
+ * Optional members of mapping m: if key is present, read it (checking the
+ * range [lo, hi], inclusive unless open_lo/open_hi) into *out; if absent,
+ * leave *out as it is. `scale` converts (degrees to radians: M_PI/180).
+ */
+int yaml_opt_number(yaml_doc *doc, const yaml_node *m, const char *key, double lo,
+                    double hi, bool open_lo, double scale, double *out);
+int yaml_opt_int(yaml_doc *doc, const yaml_node *m, const char *key, long lo, long hi,
+                 int *out);
+
+/* One scalar field of a struct, for table-driven mappings. */
+typedef struct yaml_field {
+    const char *key; /* NULL ends a table */
+    size_t off;      /* offsetof the member */
+    char type;       /* 'd' double, 'i' int */
+    double lo, hi;   /* allowed range in file units, inclusive (lo exclusive if open_lo) */
+    bool open_lo;
+    double scale;    /* file units to SI (M_PI/180 for degrees); 1 otherwise */
+} yaml_field;
+
+/*
+ * Reads every field of table f present in mapping m into the struct at base;
+ * fields left out keep their value. Keys neither in f nor in extra (NULL-
+ * terminated, may be NULL) are refused; `what` names the mapping.
+ */
+int yaml_read_fields(yaml_doc *doc, const yaml_node *m, const char *what,
+                     const yaml_field *f, void *base, const char *const *extra);
+
+/* Reads a sequence of exactly n finite numbers. */
+int yaml_numbers(yaml_doc *doc, const yaml_node *n, const char *field, int count,
+                 double *out);
+
+#endif

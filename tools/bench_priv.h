@@ -1,0 +1,48 @@
+/*
+ * bench_priv.h - figures measured by `marie bench`, one function per module.
+ *
+ * Each bench_* function measures its module in this process and fills its
+ * fields of the report; a field it cannot measure stays NAN. Times are wall
+ * clock (CLOCK_MONOTONIC), taken over enough repetitions to last about
+ * `seconds` in all.
+ */
+#ifndef MARIE_TOOLS_BENCH_H
+#define MARIE_TOOLS_BENCH_H
+
+typedef struct bench_report {
+    double seconds;                /* budget per figure, s (input) */
+    const char *world;             /* world file to measure in (input) */
+
+    double plant_step_us;          /* one cart, flat floor, us per step at 1 kHz */
+    double plant_step_us_10;       /* ten carts, us per cart per step */
+
+    double laser_rays_per_s;       /* through the sensor layer */
+    double laser_bare_rays_per_s;  /* bare rtcIntersect1 loop, same rays */
+    double laser_scan_us;          /* one 361-beam scan */
+
+    double sonar_ping_us;          /* one ping, default rays and reflections */
+    double sonar_ring_us;          /* a 24-transducer ring scan */
+    double sonar_rays_per_s;       /* rays traced per second by the sonar model */
+    double sonar_bare_rays_per_s;  /* bare rtcIntersect1 loop, same rays */
+
+    double render_fps_640;         /* render + read-back + PNG, 640x480 */
+    double render_fps_1280;        /* the same at 1280x720 */
+    double render_bare_fps_640;    /* clear + read-back + default libpng, 640x480 */
+    double png_encode_speedup;     /* default libpng time / tuned time */
+    double png_size_ratio;         /* tuned size / default size */
+
+    double scenario_rtf;           /* reference scenario, no frames */
+    double scenario_rtf_frames;    /* the same with 640x480 frames at 10 Hz */
+    double peak_rss_mb;            /* peak resident memory of the process */
+} bench_report;
+
+/* Clock in seconds (CLOCK_MONOTONIC). */
+double bench_now(void);
+
+int bench_plant(bench_report *r);
+int bench_sensors(bench_report *r); /* laser_* */
+int bench_sonar(bench_report *r);   /* sonar_* */
+int bench_render(bench_report *r);  /* render_*, png_* */
+int bench_scenario(bench_report *r);/* scenario_* */
+
+#endif
