@@ -11,12 +11,19 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(MARIE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(MARIE_WERROR "Treat warnings as errors" ON)
+# Off by default, so that a compiler newer than CI's, with warnings of its
+# own, still builds; .ci/run and the commands of README.md turn it on.
+option(MARIE_WERROR "Treat warnings as errors" OFF)
 option(MARIE_TESTS "Build the cmocka test suites" ${PROJECT_IS_TOP_LEVEL})
 
 # Reproducible floating point: no fused multiply-add contraction, no fast-math.
 add_compile_options(-ffp-contract=off)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
+# No folder of the building machine in a binary: __FILE__ and the debug
+# information name files relative to the source and build trees (the build
+# tree's rule last, so it wins for a build tree inside the source tree).
+# In gdb: `directory SOURCE_TREE`.
+add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/= -ffile-prefix-map=${PROJECT_BINARY_DIR}/=)
 if(MARIE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -44,8 +51,8 @@ if(NOT MARIE_ODE_DOUBLE)
   message(FATAL_ERROR "ODE must be built in double precision (dDOUBLE)")
 endif()
 
-# marie_add_library(LAYER SOURCES ... [PUBLIC_LAYERS ...] [PRIVATE_LAYERS ...]
-#                   [PUBLIC ...] [PRIVATE ...])
+# marie_add_library(LAYER SOURCES ... HEADERS ... [PUBLIC_LAYERS ...]
+#                   [PRIVATE_LAYERS ...] [PUBLIC ...] [PRIVATE ...])
 #
 # One layer of the library: its sources compiled once, position independent,
 # into libmarie_LAYER.so (versioned, with a SONAME) and libmarie_LAYER.a.
@@ -53,11 +60,17 @@ endif()
 # and is the only include folder it adds, PUBLIC; the layers it builds on
 # are named in PUBLIC_LAYERS, those it uses inside only in PRIVATE_LAYERS
 # (each linked as the same kind, shared or static); PUBLIC and PRIVATE take
-# other libraries and imported targets.
+# other libraries and imported targets. HEADERS are the public headers,
+# installed into include/marie/ (tools/package/CMakeLists.txt).
 # Targets: marie_LAYER (shared, exported as marie::LAYER) and
 # marie_LAYER_static, which the program and the test suites link.
 function(marie_add_library layer)
-  cmake_parse_arguments(A "" "" "SOURCES;PUBLIC_LAYERS;PRIVATE_LAYERS;PUBLIC;PRIVATE" ${ARGN})
+  cmake_parse_arguments(A "" "" "SOURCES;HEADERS;PUBLIC_LAYERS;PRIVATE_LAYERS;PUBLIC;PRIVATE" ${ARGN})
+  if(NOT A_HEADERS)
+    message(FATAL_ERROR "marie_add_library(${layer}): no HEADERS")
+  endif()
+  set_property(GLOBAL APPEND PROPERTY MARIE_LAYERS ${layer})
+  list(TRANSFORM A_HEADERS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
   set(obj marie_${layer}_objects)
   add_library(${obj} OBJECT ${A_SOURCES})
   set_target_properties(${obj} PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -82,7 +95,8 @@ function(marie_add_library layer)
   add_library(marie_${layer}_static STATIC $<TARGET_OBJECTS:${obj}>)
   set_target_properties(marie_${layer} PROPERTIES
     OUTPUT_NAME marie_${layer} EXPORT_NAME ${layer}
-    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+    PUBLIC_HEADER "${A_HEADERS}")
   set_target_properties(marie_${layer}_static PROPERTIES OUTPUT_NAME marie_${layer})
   foreach(t marie_${layer} marie_${layer}_static)
     target_include_directories(${t} PUBLIC
@@ -101,8 +115,16 @@ if(MARIE_WERROR)
   list(APPEND MARIE_WARNINGS -Werror)
 endif()
 
+# Where the worlds are installed: the data folder (docs/worlds.md).
+set(MARIE_INSTALL_WORLDSDIR ${CMAKE_INSTALL_DATADIR}/marie/worlds)
+set(MARIE_INSTALL_FULL_WORLDSDIR ${CMAKE_INSTALL_FULL_DATADIR}/marie/worlds)
+# ... relative to the library folder and to the program folder: how
+# world_data_dir() finds it at run time (no absolute path compiled in).
+file(RELATIVE_PATH MARIE_LIB_TO_DATA ${CMAKE_INSTALL_FULL_LIBDIR} ${MARIE_INSTALL_FULL_WORLDSDIR})
+file(RELATIVE_PATH MARIE_BIN_TO_DATA ${CMAKE_INSTALL_FULL_BINDIR} ${MARIE_INSTALL_FULL_WORLDSDIR})
+
 # Low to high: each folder uses only the layers added before it
-# (docs/architecture.md; tests/check_layers checks every #include).
+# (docs/architecture.md; tests/check_layers.cmake checks every #include).
 add_subdirectory(sim/yaml)
 add_subdirectory(sim/world)
 add_subdirectory(sim/plant)
@@ -112,10 +134,9 @@ add_subdirectory(sensors)
 add_subdirectory(render)
 add_subdirectory(sim)
 add_subdirectory(tools)
+add_subdirectory(tools/package)
 
 if(MARIE_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-
-install(DIRECTORY worlds/ DESTINATION ${CMAKE_INSTALL_DATADIR}/marie/worlds)

@@ -100,4 +100,28 @@ typedef struct pmc_sim_registers {
 /* Fills *r with the registers of one axis (PMC_E_AXIS for no such axis). */
 int pmc_sim_read_registers(const pmc_board *b, int axis, pmc_sim_registers *r);
 
+/*
+ * The state of a board between two samples, for branching a run: every
+ * register of every chip (those pmc_sim_read_registers() shows, and the
+ * position decoder's last encoder reading, the derivative's sample counter,
+ * the last position-mode target) and the board's sample count. The io is
+ * not in it: a board restored keeps its own, and restoring writes nothing to
+ * it (the amplifiers hold what the plant holds; restore the plant as well).
+ */
+typedef struct pmc_sim_snapshot pmc_sim_snapshot;
+
+/* Saves the state of b (about 600 bytes); NULL when out of memory. Free it
+   with pmc_sim_snapshot_free(). */
+pmc_sim_snapshot *pmc_sim_save(const pmc_board *b);
+
+/*
+ * Puts b in the state of snap. Returns 0, or -1 with a message in err and b
+ * unchanged when snap is of a board of another definition (clock, DAC,
+ * axes, index periods).
+ */
+int pmc_sim_restore(pmc_board *b, const pmc_sim_snapshot *snap, char *err, size_t errlen);
+
+/* Frees a snapshot; safe on NULL. */
+void pmc_sim_snapshot_free(pmc_sim_snapshot *snap);
+
 #endif

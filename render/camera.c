@@ -50,7 +50,7 @@ static void look_at(double m[16], const double eye[3], const double at[3])
     double fl = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
     for (int i = 0; i < 3; i++)
         f[i] /= fl;
-    // Up is z, unless we look straight down or up: then north is up in the image.
+    /* Up is z, unless we look straight down or up: then north is up in the image. */
     double upv[3] = {0, 0, 1};
     if (fabs(f[2]) > 0.999) {
         upv[1] = 1;
@@ -179,7 +179,7 @@ void render_camera_of(const render_context *rc, const render_view *v, const rend
     cam->height = rc->def.height;
     cam->fov = v->fov;
     if (v->kind == RENDER_VIEW_TOP) {
-        // The floor and its margin fill the image, scale equal in x and y.
+        /* The floor and its margin fill the image, scale equal in x and y. */
         cam->ortho = true;
         cam->px_per_m = fmin(W / (dx + 2.0 * v->margin), H / (dy + 2.0 * v->margin));
         double hw = 0.5 * W / cam->px_per_m, hh = 0.5 * H / cam->px_per_m;
@@ -204,7 +204,7 @@ void render_camera_of(const render_context *rc, const render_view *v, const rend
         memcpy(at, v->target, sizeof at);
     }
     memcpy(cam->eye, eye, sizeof eye);
-    // Depth range from 5 cm to beyond the far corner of the floor.
+    /* Depth range from 5 cm to beyond the far corner of the floor. */
     double far = 2.0 * (extent + fabs(eye[0] - cx) + fabs(eye[1] - cy) + fabs(eye[2])) + 10.0;
     perspective(cam->proj, v->fov, W / H, 0.05, far);
     look_at(cam->mv, eye, at);

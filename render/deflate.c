@@ -57,7 +57,7 @@ static void tables_init(void)
     for (int c = 0; c < 29; c++)
         for (int l = len_base[c]; l < len_base[c] + (1 << len_extra[c]) && l <= MAX_MATCH; l++)
             len_sym[l - MIN_MATCH] = (uint8_t)c;
-    // 258 has a code of its own (285), not 284 with extra bits 31.
+    /* 258 has a code of its own (285), not 284 with extra bits 31. */
     len_sym[MAX_MATCH - MIN_MATCH] = 28;
     for (int c = 0; c < DISTS; c++)
         for (int d = dist_base[c]; d < dist_base[c] + (1 << dist_extra[c]); d++)
@@ -123,7 +123,7 @@ static void code_lengths(const uint32_t *freq, int n, int limit, uint8_t *len)
             return;
         }
         qsort(lv, (size_t)m, sizeof *lv, leaf_cmp);
-        // Nodes 0..m-1 are the leaves in order, m.. the internal nodes as they are made.
+        /* Nodes 0..m-1 are the leaves in order, m.. the internal nodes as they are made. */
         uint64_t w[2 * LITLEN];
         int parent[2 * LITLEN], depth[2 * LITLEN];
         for (int i = 0; i < m; i++)
@@ -272,7 +272,7 @@ static void make_header(const uint8_t *lit_len, const uint8_t *dist_len, block_h
     memcpy(all + h->hlit, dist_len, (size_t)h->hdist);
     uint32_t freq[CODELENS] = {0};
     h->nrle = 0;
-    // 16 repeats the previous length 3..6 times, 17 and 18 give runs of 3..10 and 11..138 zeros.
+    /* 16 repeats the previous length 3..6 times, 17 and 18 give runs of 3..10 and 11..138 zeros. */
     for (int i = 0; i < n;) {
         int v = all[i], run = 1;
         while (i + run < n && all[i + run] == v)
@@ -397,7 +397,8 @@ static inline unsigned match_length(const unsigned char *a, const unsigned char 
         memcpy(&x, a + n, 8);
         memcpy(&y, b + n, 8);
         if (x != y) {
-            // The first differing byte: the lowest on little-endian machines, the highest otherwise.
+            /* The first differing byte: the lowest on little-endian machines, the
+               highest otherwise. */
 #if __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
             return n + (unsigned)(__builtin_ctzll(x ^ y) >> 3);
 #else
@@ -425,7 +426,7 @@ static uint32_t adler_update(uint32_t adler, const unsigned char *b, size_t n)
     const uint64_t w_odd = 1 | 3ull << 16 | 5ull << 32 | 7ull << 48;
     uint64_t s1 = adler & 0xffff, s2 = adler >> 16;
     while (n >= 8) {
-        // 64-bit sums grow slowly enough to be reduced once every 64 KiB.
+        /* 64-bit sums grow slowly enough to be reduced once every 64 KiB. */
         size_t k = n < 65536 ? n & ~(size_t)7 : 65536;
         for (const unsigned char *end = b + k; b < end; b += 8) {
             uint64_t x;
@@ -468,10 +469,10 @@ static void convert_row(const uint32_t *px, int w, bool alpha, unsigned char *d,
     }
     int x = 0;
 #if __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-    // Four pixels at a time: each byte-swapped word is A, R, G, B in memory, so
-    // shifted right by 8 its low three bytes are R, G, B; twelve bytes in two stores.
+    /* Four pixels at a time: each byte-swapped word is A, R, G, B in memory, so
+       shifted right by 8 its low three bytes are R, G, B; twelve bytes in two stores. */
     for (; x + 4 <= w; x += 4, d += 12) {
-        // The image was just written on another core: ask for it 2 KiB ahead.
+        /* The image was just written on another core: ask for it 2 KiB ahead. */
         if (last - (px + x) > 512)
             __builtin_prefetch(px + x + 512);
         uint64_t q0 = __builtin_bswap32(px[x]) >> 8, q1 = __builtin_bswap32(px[x + 1]) >> 8;
@@ -525,7 +526,7 @@ static inline int tokenize(encoder *e, const unsigned char *buf, size_t from, si
             e->dist_freq[dist_symbol(d)]++;
             n = best;
         } else {
-            // Up to the next pixel (or the first pixel after a filter byte).
+            /* Up to the next pixel (or the first pixel after a filter byte). */
             n = col == 0 ? 1 : bpp - (col - 1) % bpp;
             if (n > to - p)
                 n = to - p;
@@ -554,9 +555,9 @@ int render_deflate_rows(const render_image *im, bool alpha, render_bytes *out)
     size_t band = BAND_BYTES / row > 1 ? BAND_BYTES / row : 1;
     if (band > (size_t)im->height)
         band = (size_t)im->height;
-    // The previous row stays in front of each band, for the matches above.
+    /* The previous row stays in front of each band, for the matches above. */
     unsigned char *buf = malloc(row * (band + 1));
-    // A block may overrun BLOCK_TOKENS by the literals of one pixel.
+    /* A block may overrun BLOCK_TOKENS by the literals of one pixel. */
     encoder e = {.out = out, .tok = malloc(sizeof *e.tok * (BLOCK_TOKENS + 8))};
     size_t size0 = out->size;
     if (!buf || !e.tok || render_bytes_reserve(out, 64)) {
@@ -565,10 +566,10 @@ int render_deflate_rows(const render_image *im, bool alpha, render_bytes *out)
         return -1;
     }
     e.p = out->data + out->size;
-    // zlib header: deflate, 32 KiB window, no dictionary, "fastest" (RFC 1950).
+    /* zlib header: deflate, 32 KiB window, no dictionary, "fastest" (RFC 1950). */
     *e.p++ = 0x78;
     *e.p++ = 0x01;
-    // The pixel to the left, and the pixels above-right, above and above-left.
+    /* The pixel to the left, and the pixels above-right, above and above-left. */
     size_t cand[4] = {(size_t)bpp, row - (size_t)bpp, row, row + (size_t)bpp};
     int ncand = 0;
     for (int k = 0; k < 4; k++)
@@ -588,13 +589,13 @@ int render_deflate_rows(const render_image *im, bool alpha, render_bytes *out)
                         im->width, alpha, buf + have + (size_t)k * row, last);
         size_t end = have + (size_t)n * row;
         adler = adler_update(adler, buf + have, end - have);
-        // Specialised for the two pixel sizes, so that the pixel arithmetic is cheap.
+        /* Specialised for the two pixel sizes, so that the pixel arithmetic is cheap. */
         rc = alpha ? tokenize(&e, buf, have, end, cand, ncand, row, 4)
                    : tokenize(&e, buf, have, end, cand, ncand, row, 3);
         memmove(buf, buf + end - row, row);
         have = row;
     }
-    // An empty final block with the fixed codes (BFINAL 1, BTYPE 01, end code 0000000).
+    /* An empty final block with the fixed codes (BFINAL 1, BTYPE 01, end code 0000000). */
     if (!rc && !(rc = reserve(&e, 16))) {
         put_bits(&e, 1 | 1 << 1, 3);
         put_bits(&e, 0, 7);

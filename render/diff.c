@@ -20,7 +20,7 @@ static int channel(uint32_t p, int shift)
 static uint32_t diff_pixel(uint32_t pa, int maxd, int tolerance)
 {
     if (maxd > tolerance) {
-        // Brighter red for larger differences, never too dark to see.
+        /* Brighter red for larger differences, never too dark to see. */
         int v = 128 + maxd / 2;
         return 0xff000000u | (uint32_t)v << 16;
     }
@@ -60,7 +60,7 @@ int render_diff(const render_image *a, const render_image *b, const render_diff_
         const uint32_t *ra = (const uint32_t *)((const unsigned char *)a->px + (size_t)y * (size_t)a->stride);
         const uint32_t *rb = (const uint32_t *)((const unsigned char *)b->px + (size_t)y * (size_t)b->stride);
         uint32_t *rd = diff ? (uint32_t *)((unsigned char *)diff->px + (size_t)y * (size_t)diff->stride) : NULL;
-        // Squared errors of one row stay exact in an integer.
+        /* Squared errors of one row stay exact in an integer. */
         uint64_t rowsq = 0;
         for (int x = 0; x < a->width; x++) {
             int maxd = 0;

@@ -6,7 +6,7 @@
 
 void render_robot_color(int i, float c[3])
 {
-    // Distinct hues, none of them the red kept for contacts and laser hits.
+    /* Distinct hues, none of them the red kept for contacts and laser hits. */
     static const float palette[8][3] = {
         {0.16f, 0.45f, 0.78f}, {0.93f, 0.55f, 0.13f}, {0.10f, 0.62f, 0.55f}, {0.55f, 0.35f, 0.75f},
         {0.55f, 0.60f, 0.15f}, {0.85f, 0.45f, 0.65f}, {0.55f, 0.40f, 0.25f}, {0.40f, 0.50f, 0.60f},
@@ -20,10 +20,10 @@ static void set_lighting(const render_glfn *gl, bool on)
         gl->Disable(GL_LIGHTING);
         return;
     }
-    // Grey, so the same in the framebuffer's swapped channel order (RENDER_GL_SWAP_RB).
+    /* Grey, so the same in the framebuffer's swapped channel order (RENDER_GL_SWAP_RB). */
     static const GLfloat ambient[4] = {0.38f, 0.38f, 0.38f, 1.0f};
     static const GLfloat diffuse[4] = {0.68f, 0.68f, 0.68f, 1.0f};
-    // A directional light from the south-east, high up; set in world coordinates.
+    /* A directional light from the south-east, high up; set in world coordinates. */
     static const GLfloat dir[4] = {0.35f, -0.45f, 0.82f, 0.0f};
     gl->LightModelfv(GL_LIGHT_MODEL_AMBIENT, ambient);
     gl->Lightfv(GL_LIGHT0, GL_DIFFUSE, diffuse);
@@ -58,7 +58,7 @@ static void draw_wheel(const render_glfn *gl, const render_scene *s, double x, d
     double m[16], spinm[16], scale[16];
     render_mat_pose(m, x, y, r, steer);
     double c = cos(spin), sn = sin(spin);
-    // Spin about the axle (y): positive rolls the wheel forward.
+    /* Spin about the axle (y): positive rolls the wheel forward. */
     double sp[16] = {c, 0, -sn, 0, 0, 1, 0, 0, sn, 0, c, 0, 0, 0, 0, 1};
     double sc[16] = {r, 0, 0, 0, 0, width, 0, 0, 0, 0, r, 0, 0, 0, 0, 1};
     memcpy(spinm, sp, sizeof sp);
@@ -88,7 +88,7 @@ static void draw_robot(render_context *rc, int i, const render_robot_state *st, 
                0.0, st->wheel_angle[RENDER_WHEEL_RL]);
     draw_wheel(gl, &rc->scene, 0.0, -rt, ch->rear_right_wheel_radius, ch->wheel_width,
                0.0, st->wheel_angle[RENDER_WHEEL_RR]);
-    // Front wheels sit knuckle_offset outboard of their kingpins and turn about them.
+    /* Front wheels sit knuckle_offset outboard of their kingpins and turn about them. */
     double sl = st->steer_left, sr = st->steer_right;
     draw_wheel(gl, &rc->scene, ch->wheelbase - ko * sin(sl), kt + ko * cos(sl),
                ch->front_wheel_radius, ch->wheel_width, sl, st->wheel_angle[RENDER_WHEEL_FL]);
@@ -97,7 +97,7 @@ static void draw_robot(render_context *rc, int i, const render_robot_state *st, 
 
     float c[3];
     render_robot_color(i, c);
-    // Translucent, so that the wheels show through; culling keeps one layer per pixel.
+    /* Translucent, so that the wheels show through; culling keeps one layer per pixel. */
     gl->Enable(GL_BLEND);
     gl->Enable(GL_CULL_FACE);
     render_gl_color(gl, c[0], c[1], c[2], plan ? 0.6f : 0.7f);
@@ -123,21 +123,21 @@ void render_draw_scene(render_context *rc, const render_job *job)
     gl->DepthMask(GL_TRUE);
     gl->ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     gl->Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    // Blending must not touch alpha: frames stay opaque (cairo and PNG rely on it).
+    /* Blending must not touch alpha: frames stay opaque (cairo and PNG rely on it). */
     gl->ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
     gl->MatrixMode(GL_PROJECTION);
     gl->LoadMatrixd(cam->proj);
     gl->MatrixMode(GL_MODELVIEW);
     gl->LoadMatrixd(cam->mv);
     gl->ShadeModel(GL_SMOOTH);
-    // No dithering: the same pixels from every backend and colour-buffer format.
+    /* No dithering: the same pixels from every backend and colour-buffer format. */
     gl->Disable(GL_DITHER);
     gl->BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     gl->Disable(GL_BLEND);
     gl->Disable(GL_CULL_FACE);
     gl->LineWidth(1.0f);
 
-    // The floor's layers, painted in order, under everything.
+    /* The floor's layers, painted in order, under everything. */
     gl->Disable(GL_DEPTH_TEST);
     set_lighting(gl, !plan);
     render_batch_draw(gl, &rc->scene.floor);
@@ -154,9 +154,9 @@ void render_draw_scene(render_context *rc, const render_job *job)
         render_batch_draw(gl, &rc->scene.outlines);
         gl->Enable(GL_DEPTH_TEST);
     } else {
-        // Obstacles are closed and wound outwards (world_mesh): their back faces are hidden,
-        // and culling them saves llvmpipe about 0.5 ms a chase frame and the odd edge
-        // pixel where a back face showed through.
+        /* Obstacles are closed and wound outwards (world_mesh): their back faces are hidden,
+           and culling them saves llvmpipe about 0.5 ms a chase frame and the odd edge
+           pixel where a back face showed through. */
         gl->Enable(GL_CULL_FACE);
         render_batch_draw(gl, &rc->scene.obstacles);
         gl->Disable(GL_CULL_FACE);

@@ -78,7 +78,7 @@ static void thick(layers *L, const double a[3], const double b[3], rgba c)
     double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3];
     for (int k = 0; k < 3; k++)
         v[k] = cam->ortho ? (k == 2 ? -1.0 : 0.0) : 0.5 * (a[k] + b[k]) - cam->eye[k];
-    // Across both the line and the line of sight.
+    /* Across both the line and the line of sight. */
     double n[3] = {d[1] * v[2] - d[2] * v[1], d[2] * v[0] - d[0] * v[2], d[0] * v[1] - d[1] * v[0]};
     double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     if (len <= 0.0)
@@ -128,7 +128,7 @@ static void draw_laser(layers *L, const world_sensor_def *d, const sensors_readi
             continue;
         }
         along(r->mount, r->mount[3] + r->angles[k], d->pitch, range, e);
-        // No outline across a jump in range: that is an edge, not a surface.
+        /* No outline across a jump in range: that is an edge, not a surface. */
         if (isfinite(prev_range) && fabs(range - prev_range) < 0.2 + 0.1 * fmax(range, prev_range))
             line(L, prev, e, outline);
         if (k % 4 == 0)
@@ -156,9 +156,9 @@ static void draw_sonar(layers *L, const world_sensor_def *d, const sensors_readi
     double arc[SEG + 1][3];
     for (int k = 0; k <= SEG; k++)
         along(r->mount, r->mount[3] - half + 2.0 * half * k / SEG, 0.0, r->range, arc[k]);
-    // The lobe is the polygon mount, arc[0..SEG]: one wide triangle to the ends of the
-    // arc, the thin cap along it fanned from arc[0]. The same area as a fan of six
-    // slivers from the mount, but far fewer partly covered blocks for llvmpipe.
+    /* The lobe is the polygon mount, arc[0..SEG]: one wide triangle to the ends of the
+       arc, the thin cap along it fanned from arc[0]. The same area as a fan of six
+       slivers from the mount, but far fewer partly covered blocks for llvmpipe. */
     tri(L, r->mount, arc[0], arc[SEG], fill);
     for (int k = 1; k < SEG; k++)
         tri(L, arc[0], arc[k], arc[k + 1], fill);
@@ -177,7 +177,7 @@ static void draw_sonar(layers *L, const world_sensor_def *d, const sensors_readi
 
 static void draw_ideal(layers *L, const world_sensor_def *d, const sensors_reading *r)
 {
-    // The ideal sensor keeps its limits in the laser fields (one beam).
+    /* The ideal sensor keeps its limits in the laser fields (one beam). */
     const rgba ray = {{40, 210, 90, 220}}, hit = {{40, 240, 90, 255}}, miss = {{40, 210, 90, 50}};
     double e[3];
     if (isfinite(r->range)) {
@@ -213,7 +213,7 @@ static void draw_contact(layers *L, const world_robot_type *t, const render_robo
         double ex = b->x - a->x, ey = b->y - a->y, len = hypot(ex, ey);
         if (len <= 0.0)
             continue;
-        // Outward normal of a counter-clockwise outline.
+        /* Outward normal of a counter-clockwise outline. */
         double nx = ey / len, ny = -ex / len, mg = d->u.collision.margin;
         if (!faces_zone(nx, ny, d->u.collision.zone))
             continue;
@@ -256,7 +256,7 @@ static void draw_transponder(layers *L, const world_sensor_def *d, const sensors
         line(L, p0, p1, r->found ? found : idle);
     }
     if (r->found) {
-        // rel_x, rel_y are in the robot frame.
+        /* rel_x, rel_y are in the robot frame. */
         double c = cos(st->yaw), s = sin(st->yaw);
         double p[3] = {st->x + c * r->rel_x - s * r->rel_y, st->y + s * r->rel_x + c * r->rel_y, 0.004};
         double m[3] = {r->mount[0], r->mount[1], 0.004};
@@ -278,10 +278,12 @@ void render_sensor_geometry(const render_context *rc, const render_frame *f,
     }
     for (int i = 0; i < f->nrobots; i++) {
         const world_robot_type *t = &w->types[w->robots[i].type];
-        for (int s = 0; s < t->nsensors; s++) {
+        /* Every sensor in force, mounted at run time or not. */
+        int n = f->sensors ? sensors_count(f->sensors, i) : 0;
+        for (int s = 0; s < n; s++) {
             const sensors_reading *r = sensors_get(f->sensors, i, s);
-            const world_sensor_def *d = &t->sensors[s];
-            if (!r || r->t < 0.0)
+            const world_sensor_def *d = sensors_def(f->sensors, i, s);
+            if (!r || !d || r->t < 0.0)
                 continue;
             switch (d->kind) {
             case WORLD_SENSOR_LASER: draw_laser(&L, d, r); break;
@@ -301,7 +303,7 @@ void render_sensor_geometry(const render_context *rc, const render_frame *f,
 
 void render_sensor_draw(const render_glfn *gl, const render_sensor_geom *g, bool ortho)
 {
-    // From above the readings go on top of everything; in 3D obstacles may hide them.
+    /* From above the readings go on top of everything; in 3D obstacles may hide them. */
     if (ortho)
         gl->Disable(GL_DEPTH_TEST);
     else

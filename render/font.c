@@ -69,7 +69,7 @@ cairo_font_face_t *render_font(char *err, size_t errlen)
 
 void render_text_setup(cairo_t *cr, cairo_font_face_t *f, double size)
 {
-    // Grey antialiasing, no hinting: the same glyph pixels whatever the local font settings.
+    /* Grey antialiasing, no hinting: the same glyph pixels whatever the local font settings. */
     cairo_font_options_t *o = cairo_font_options_create();
     cairo_font_options_set_antialias(o, CAIRO_ANTIALIAS_GRAY);
     cairo_font_options_set_hint_style(o, CAIRO_HINT_STYLE_NONE);

@@ -32,7 +32,7 @@ static const render_glbackend *backend_of(render_gl g)
 render_glctx *render_glctx_create(render_gl g, int w, int h, char *err, size_t errlen)
 {
     const render_glbackend *b = backend_of(g);
-    // Creating makes the new context current: release the old one first.
+    /* Creating makes the new context current: release the old one first. */
     if (current) {
         current->backend->make_current(NULL, err, errlen);
         current = NULL;
@@ -105,7 +105,7 @@ static bool has_extension(const render_glfn *gl, const char *name)
 int render_glctx_fbo_init(render_glctx *c, char *err, size_t errlen)
 {
     const render_glfn *gl = &c->gl;
-    // Mesa can hand the rows over top first: no bottom-up copy to flip (0.15 ms at 640x480).
+    /* Mesa can hand the rows over top first: no bottom-up copy to flip (0.15 ms at 640x480). */
     c->pack_invert = has_extension(gl, "GL_MESA_pack_invert");
     if (!c->pack_invert && !(c->scratch = malloc((size_t)c->width * (size_t)c->height * 4))) {
         snprintf(err, errlen, "out of memory for a %dx%d read-back buffer", c->width, c->height);
@@ -167,8 +167,8 @@ int render_glctx_read(render_glctx *c, render_image *out, char *err, size_t errl
         snprintf(err, errlen, "out of memory for a %dx%d read-back buffer", c->width, c->height);
         return -1;
     }
-    // With red and blue swapped in the framebuffer, RGBA bytes are 0xAARRGGBB words on
-    // little-endian machines; elsewhere BGRA with the reversed packed type gives them.
+    /* With red and blue swapped in the framebuffer, RGBA bytes are 0xAARRGGBB words on
+       little-endian machines; elsewhere BGRA with the reversed packed type gives them. */
     gl->ReadPixels(0, 0, c->width, c->height, RENDER_GL_SWAP_RB ? GL_RGBA : GL_BGRA,
                    RENDER_GL_SWAP_RB ? GL_UNSIGNED_BYTE : GL_UNSIGNED_INT_8_8_8_8_REV,
                    direct ? out->px : c->scratch);

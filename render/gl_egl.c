@@ -59,7 +59,7 @@ static render_glproc egl_get(const char *name)
 
 static int egl_make_current(render_glctx *c, char *err, size_t errlen)
 {
-    // The bound API is per thread: bind it wherever the context is used.
+    /* The bound API is per thread: bind it wherever the context is used. */
     eglBindAPI(EGL_OPENGL_API);
     EGLContext ctx = c ? ((egl_ctx *)c)->ctx : EGL_NO_CONTEXT;
     if (!eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, ctx)) {
@@ -74,7 +74,7 @@ static int egl_make_current(render_glctx *c, char *err, size_t errlen)
 static void egl_destroy(render_glctx *c)
 {
     egl_ctx *e = (egl_ctx *)c;
-    // Not current here (the seam released it), so it is freed at once, FBO included.
+    /* Not current here (the seam released it), so it is freed at once, FBO included. */
     if (e->ctx != EGL_NO_CONTEXT)
         eglDestroyContext(display, e->ctx);
     render_glctx_fbo_free(c);
@@ -97,7 +97,7 @@ static render_glctx *egl_create(int w, int h, char *err, size_t errlen)
         return NULL;
     }
     eglBindAPI(EGL_OPENGL_API);
-    // A context without a config renders only into FBOs, which is all we need.
+    /* A context without a config renders only into FBOs, which is all we need. */
     e->ctx = eglCreateContext(display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, NULL);
     if (e->ctx == EGL_NO_CONTEXT) {
         snprintf(err, errlen, "eglCreateContext failed (EGL error 0x%04x)", (unsigned)eglGetError());

@@ -36,7 +36,7 @@ static pthread_once_t api_once = PTHREAD_ONCE_INIT;
 
 static void api_load(void)
 {
-    // The library is never closed: Mesa does not support being unloaded.
+    /* The library is never closed: Mesa does not support being unloaded. */
     static const char *const names[] = {"libOSMesa.so.8", "libOSMesa.so"};
     void *h = NULL;
     for (size_t i = 0; i < sizeof names / sizeof names[0] && !h; i++)
@@ -116,7 +116,7 @@ static render_glctx *osmesa_create(int w, int h, char *err, size_t errlen)
     o->base.backend = &render_gl_osmesa;
     o->base.width = w;
     o->base.height = h;
-    // RGBA, as the EGL backend's renderbuffer: llvmpipe then blends both alike, bit for bit.
+    /* RGBA, as the EGL backend's renderbuffer: llvmpipe then blends both alike, bit for bit. */
     o->ctx = api.CreateContextExt(OSMESA_RGBA, 24, 0, 0, NULL);
     if (!o->ctx) {
         snprintf(err, errlen, "OSMesaCreateContextExt failed (24-bit depth, RGBA)");

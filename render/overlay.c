@@ -92,7 +92,7 @@ static void plan_marks(render_context *rc, int nrobots, const render_robot_state
         if (render_camera_project(cam, rc->def.width, rc->def.height, p, &x, &y))
             halo_text(cr, x + 0.8 * size, y - 0.8 * size, rc->w->robots[i].name);
     }
-    // The longest round length under a quarter of the width.
+    /* The longest round length under a quarter of the width. */
     static const double steps[] = {0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50, 100, 200, 500, 1000};
     double len = steps[0];
     for (size_t i = 0; i < sizeof steps / sizeof steps[0]; i++)

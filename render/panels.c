@@ -30,14 +30,14 @@ static void laser_panel(cairo_t *cr, box b, const world_sensor_def *d, const sen
                         double fs)
 {
     double maxr = d->u.laser.max_range, half = 0.5 * d->u.laser.fov;
-    // A field of view up to 180 degrees needs only the upper half disc.
+    /* A field of view up to 180 degrees needs only the upper half disc. */
     bool halfdisc = half <= 0.5 * M_PI + 1e-9;
     double m = 0.8 * fs, cx = b.x + 0.5 * b.w;
     double R = halfdisc ? fmin(0.5 * b.w, b.h - 1.5 * fs) - m : 0.5 * fmin(b.w, b.h) - m;
     double cy = halfdisc ? b.y + b.h - 1.5 * fs : b.y + 0.5 * b.h;
     R = fmax(R, 1.0);
     cairo_set_line_width(cr, 1.0);
-    // Cairo angles run clockwise from +x on screen; forward (up) is -pi/2.
+    /* Cairo angles run clockwise from +x on screen; forward (up) is -pi/2. */
     double a0 = -0.5 * M_PI - half, a1 = -0.5 * M_PI + half;
     for (int k = 1; k <= 4; k++) {
         cairo_set_source_rgba(cr, 1.0, 1.0, 1.0, k == 4 ? 0.45 : 0.18);
@@ -76,7 +76,7 @@ static void sonar_panel(cairo_t *cr, box b, const world_sensor_def *d, const sen
     double tmax = 2.0 * sd->max_range / c, thr = to_db(r->threshold);
     if (!isfinite(thr))
         thr = -40.0;
-    // From 30 dB under the threshold to just above the loudest echo.
+    /* From 30 dB under the threshold to just above the loudest echo. */
     double loud = thr + 15.0;
     for (int k = 0; k < r->nechoes; k++)
         loud = fmax(loud, to_db(r->echoes[k].amplitude) + 5.0);
@@ -101,7 +101,7 @@ static void sonar_panel(cairo_t *cr, box b, const world_sensor_def *d, const sen
         snprintf(s, sizeof s, "time of flight 0 .. %.1f ms (%.1f m)", 1e3 * tmax, sd->max_range);
         label(cr, p.x, p.y + p.h + 1.2 * lfs, lfs, s);
     }
-    // The detection threshold, dashed.
+    /* The detection threshold, dashed. */
     double dash[2] = {4.0, 3.0};
     cairo_set_dash(cr, dash, 2, 0.0);
     cairo_set_source_rgb(cr, 1.0, 0.85, 0.2);
@@ -113,7 +113,7 @@ static void sonar_panel(cairo_t *cr, box b, const world_sensor_def *d, const sen
         snprintf(s, sizeof s, "threshold %.1f dB", thr);
         label(cr, p.x + 0.3 * fs, PY(thr) + 1.2 * lfs, lfs, s);
     }
-    // One stem per echo: blue heard, faint below threshold, magenta from another transducer.
+    /* One stem per echo: blue heard, faint below threshold, magenta from another transducer. */
     cairo_set_line_width(cr, fmax(1.0, fmin(2.0, p.w / 80.0)));
     for (int k = 0; k < r->nechoes; k++) {
         const sensors_echo *e = &r->echoes[k];
@@ -129,7 +129,7 @@ static void sonar_panel(cairo_t *cr, box b, const world_sensor_def *d, const sen
         cairo_line_to(cr, PX(e->t), PY(db));
         cairo_stroke(cr);
     }
-    // The detected echo: a yellow mark at its time, and its range.
+    /* The detected echo: a yellow mark at its time, and its range. */
     cairo_set_source_rgb(cr, 1.0, 0.9, 0.25);
     if (isfinite(r->range)) {
         double x = PX(2.0 * r->range / c);
@@ -307,7 +307,7 @@ int render_panels(render_context *rc, const render_view *v, const render_frame *
     render_text_setup(cr, face, fs);
     cairo_set_source_rgb(cr, 0.09, 0.10, 0.12);
     cairo_paint(cr);
-    // Room at the top for the overlay's two lines.
+    /* Room at the top for the overlay's two lines. */
     double top = 2.0 * 1.3 * fs + fs + 8.0, gap = 4.0;
     if (t->nsensors == 0) {
         cairo_set_source_rgb(cr, 1.0, 1.0, 1.0);
@@ -333,7 +333,7 @@ int render_panels(render_context *rc, const render_view *v, const render_frame *
         else
             snprintf(s, sizeof s, "%s (%s)", d->name, world_sensor_kind_name(d->kind));
         cairo_set_source_rgb(cr, 0.85, 0.9, 1.0);
-        // A detector's name sits on its line, left of the lamp; the others get a title.
+        /* A detector's name sits on its line, left of the lamp; the others get a title. */
         label(cr, b.x + 0.4 * fs, detector ? b.y + 0.5 * b.h + 0.3 * fs : b.y + 1.1 * fs,
               0.8 * fs, s);
         double name_end = b.x;

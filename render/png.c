@@ -47,7 +47,7 @@ static void on_error(png_structp png, png_const_charp msg)
 
 static void on_warning(png_structp png, png_const_charp msg)
 {
-    // Warnings (unknown chunks, gamma oddities) do not change the pixels we read.
+    /* Warnings (unknown chunks, gamma oddities) do not change the pixels we read. */
     (void)png;
     (void)msg;
 }
@@ -100,14 +100,14 @@ static int encode(png_structp png, png_infop info, const render_image *im,
         png_set_compression_strategy(png, d->strategy == RENDER_PNG_STRATEGY_RLE        ? Z_RLE
                                           : d->strategy == RENDER_PNG_STRATEGY_FILTERED ? Z_FILTERED
                                                                                         : Z_DEFAULT_STRATEGY);
-        // Fewer, larger zlib calls.
+        /* Fewer, larger zlib calls. */
         png_set_compression_buffer_size(png, 1 << 17);
     }
     png_set_IHDR(png, info, (png_uint_32)im->width, (png_uint_32)im->height, 8,
                  d->alpha ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
     png_write_info(png, info);
-    // Our words are 0xAARRGGBB: B,G,R,A bytes on little-endian, A,R,G,B on big-endian.
+    /* Our words are 0xAARRGGBB: B,G,R,A bytes on little-endian, A,R,G,B on big-endian. */
 #if __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
     if (d->alpha)
         png_set_swap_alpha(png);
@@ -165,7 +165,7 @@ static int encode_frame(const render_image *im, bool alpha, unsigned char **data
     size_t at = begin_chunk(&b, "IHDR");
     put_be32(b.data + b.size, (uint32_t)im->width);
     put_be32(b.data + b.size + 4, (uint32_t)im->height);
-    // 8 bits per sample, RGB (2) or RGBA (6), deflate, adaptive filtering method, no interlace.
+    /* 8 bits per sample, RGB (2) or RGBA (6), deflate, adaptive filtering method, no interlace. */
     const unsigned char ihdr_tail[5] = {8, alpha ? 6 : 2, 0, 0, 0};
     memcpy(b.data + b.size + 8, ihdr_tail, 5);
     b.size += 13;
@@ -261,7 +261,7 @@ static int decode(png_structp png, png_infop info, png_io *io, render_image *out
     png_read_info(png, info);
     png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
     int type = png_get_color_type(png, info);
-    // Everything becomes 8-bit RGBA, then our native 0xAARRGGBB words.
+    /* Everything becomes 8-bit RGBA, then our native 0xAARRGGBB words. */
     png_set_expand(png);
     png_set_scale_16(png);
     if (type == PNG_COLOR_TYPE_GRAY || type == PNG_COLOR_TYPE_GRAY_ALPHA)
@@ -322,7 +322,7 @@ int render_png_read(const char *path, render_image *out, char *err, size_t errle
     fclose(f);
     if (rc) {
         render_image_free(out);
-        // libpng says "Read Error" when the file ends early; say it plainly.
+        /* libpng says "Read Error" when the file ends early; say it plainly. */
         if (strstr(err, "Read Error"))
             snprintf(err, errlen, "%s: truncated PNG (the file ends before the image data)", path);
         return -1;

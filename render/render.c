@@ -86,7 +86,7 @@ render_view render_default_view(const world_db *w, render_view_kind kind)
         .sensors = true,
     };
     if (w) {
-        // From beyond the south-west corner, up at 60 % of the floor's larger side.
+        /* From beyond the south-west corner, up at 60 % of the floor's larger side. */
         const world_floor *f = &w->floor;
         double d = fmax(f->max.x - f->min.x, f->max.y - f->min.y);
         v.eye[0] = f->min.x - 0.15 * d;

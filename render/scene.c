@@ -26,7 +26,7 @@ void render_vbuf_push(render_vbuf *b, float x, float y, float z, const float n[3
     t->p[1] = y;
     t->p[2] = z;
     memcpy(t->n, n, sizeof t->n);
-    // In the framebuffer's channel order (RENDER_GL_SWAP_RB).
+    /* In the framebuffer's channel order (RENDER_GL_SWAP_RB). */
     t->c[0] = c[RENDER_GL_SWAP_RB ? 2 : 0];
     t->c[1] = c[1];
     t->c[2] = c[RENDER_GL_SWAP_RB ? 0 : 2];
@@ -174,7 +174,7 @@ static int build_floor(render_scene *s, const render_glfn *gl, const world_db *w
         for (int fam = 0; fam < 2; fam++) {
             double a = g->orientation + fam * (M_PI / 2.0);
             double ux = cos(a), uy = sin(a), nx = -uy, ny = ux;
-            // Offsets (across) and extents (along) of the floor corners.
+            /* Offsets (across) and extents (along) of the floor corners. */
             double smin = INFINITY, smax = -INFINITY, tmin = INFINITY, tmax = -INFINITY;
             for (int k = 0; k < 4; k++) {
                 double dx = q[k][0] - g->origin.x, dy = q[k][1] - g->origin.y;
@@ -202,7 +202,7 @@ static int build_floor(render_scene *s, const render_glfn *gl, const world_db *w
     if (upload(gl, &b, GL_TRIANGLES, true, &s->grid, err, errlen))
         return -1;
 
-    // Transponders: amber discs of 0.1 m radius around a dark centre.
+    /* Transponders: amber discs of 0.1 m radius around a dark centre. */
     static const unsigned char amber[4] = {240, 170, 30, 255}, dark[4] = {90, 60, 10, 255};
     enum { SEG = 20 };
     for (int i = 0; i < f->ntransponders; i++) {
@@ -242,7 +242,7 @@ static int build_obstacles(render_scene *s, const render_glfn *gl, const world_d
         }
         if (n[2] < 0.5f)
             continue;
-        // Plan view: taller obstacles are lighter (55 % at the floor, 100 % at the top).
+        /* Plan view: taller obstacles are lighter (55 % at the floor, 100 % at the top). */
         render_material_rgba(w, o->material, 0.55 + 0.45 * fmin(1.0, o->z_top / s->ztop), c);
         for (int k = 0; k < 3; k++) {
             const float *p = &m.xyz[3 * m.tri[3 * t + k]];
@@ -301,7 +301,7 @@ static int build_type(render_type_geom *g, const render_glfn *gl, const world_ro
     }
     if (upload(gl, &b, GL_LINES, false, &g->outline, err, errlen))
         return -1;
-    // An arrow on the top, pointing forward, over the front half of the shape.
+    /* An arrow on the top, pointing forward, over the front half of the shape. */
     double len = xmax - xmin, half = 0.3 * (ymax - ymin);
     double tip = xmax - 0.08 * len, base = xmin + 0.55 * len;
     render_vbuf_push(&b, (float)tip, 0.0f, top, up, white);
@@ -319,7 +319,7 @@ static int build_wheel(render_scene *s, const render_glfn *gl, char *err, size_t
     render_vbuf b = {0};
     for (int k = 0; k < SEG; k++) {
         double a0 = 2.0 * M_PI * k / SEG, a1 = 2.0 * M_PI * (k + 1) / SEG, am = 0.5 * (a0 + a1);
-        // Around the y axis: x = cos a, z = sin a.
+        /* Around the y axis: x = cos a, z = sin a. */
         float x0 = (float)cos(a0), z0 = (float)sin(a0), x1 = (float)cos(a1), z1 = (float)sin(a1);
         float n[3] = {(float)cos(am), 0.0f, (float)sin(am)};
         const unsigned char *c = (k / (SEG / 8)) % 2 ? mark : tyre;

@@ -97,7 +97,7 @@ static void *drawer(void *arg)
         while (s->drawn == s->queued && !s->release && !s->stop)
             pthread_cond_wait(&s->changed, &s->lock);
         if (s->drawn == s->queued) {
-            // Idle and asked to let go: the caller may use the context again.
+            /* Idle and asked to let go: the caller may use the context again. */
             if (s->rc)
                 render_glctx_release(s->rc->gl);
             s->rc = NULL;
@@ -187,7 +187,7 @@ static void drain(render_sequence *s)
 static frame *free_frame(render_sequence *s, render_context *rc, char *err, size_t errlen)
 {
     pthread_mutex_lock(&s->lock);
-    // One context at a time on the drawer: a new one waits for the old one's frames.
+    /* One context at a time on the drawer: a new one waits for the old one's frames. */
     if (rc && s->rc && s->rc != rc)
         drain(s);
     while (s->queued - s->written == s->def.queue)
@@ -224,7 +224,7 @@ static void queue_frame(render_sequence *s, frame *fr, bool gl, render_context *
     fr->gl = gl;
     if (gl)
         s->rc = rc;
-    // An image with nothing before it to draw goes straight to the writer.
+    /* An image with nothing before it to draw goes straight to the writer. */
     if (!gl && s->drawn == s->queued)
         s->drawn++;
     s->queued++;
@@ -261,7 +261,7 @@ int render_sequence_draw(render_sequence *s, render_context *rc, const render_vi
     frame *fr = free_frame(s, gl ? rc : NULL, err, errlen);
     if (!fr || fill_frame(fr, rc->def.width, rc->def.height, path, err, errlen))
         return -1;
-    // The sensors view is cairo only, and reads the sensors: drawn here and now.
+    /* The sensors view is cairo only, and reads the sensors: drawn here and now. */
     if (!gl) {
         if (render_draw_now(rc, v, f, &fr->im, err, errlen))
             return -1;
@@ -277,7 +277,7 @@ int render_sequence_draw(render_sequence *s, render_context *rc, const render_vi
         }
         s->have_drawer = true;
     }
-    // The drawer makes the context current on itself; it may be current here.
+    /* The drawer makes the context current on itself; it may be current here. */
     render_glctx_release(rc->gl);
     rc->in_sequence = true;
     queue_frame(s, fr, true, rc);
@@ -302,7 +302,7 @@ void render_sequence_destroy(render_sequence *s)
     render_context *held = s->rc;
     pthread_cond_broadcast(&s->changed);
     pthread_mutex_unlock(&s->lock);
-    // Both threads finish the frames they were given before they stop.
+    /* Both threads finish the frames they were given before they stop. */
     if (s->have_drawer)
         pthread_join(s->drawer, NULL);
     pthread_join(s->writer, NULL);

@@ -200,11 +200,8 @@ char *sensors_json_array_text(const char *key, const double *v, int n, size_t *l
 /* The cached text of a laser's angles if r is that laser's own reading. */
 static const char *laser_angles(const sensors_sim *ss, const sensors_reading *r, size_t *len)
 {
-    if (r->robot < 0 || r->robot >= ss->w->nrobots || r->sensor < 0 ||
-        r->sensor >= ss->first[r->robot + 1] - ss->first[r->robot])
-        return NULL;
-    const sensors_state *st = &ss->st[ss->first[r->robot] + r->sensor];
-    if (!st->angles_json || st->r.angles != r->angles || st->r.nbeams != r->nbeams)
+    const sensors_state *st = sensors_slot(ss, r->robot, r->sensor);
+    if (!st || !st->angles_json || st->r.angles != r->angles || st->r.nbeams != r->nbeams)
         return NULL;
     *len = st->angles_json_len;
     return st->angles_json;
@@ -227,15 +224,16 @@ static void put_echoes(jbuf *b, const sensors_sim *ss, const sensors_reading *r)
         put_lit(b, ",\"amplitude\":");
         put_num(b, e->amplitude);
         bool tx_ok = e->tx_robot >= 0 && e->tx_robot < w->nrobots;
-        const world_robot_type *tt = tx_ok ? &w->types[w->robots[e->tx_robot].type] : NULL;
+        /* A slot keeps its name after its sensor is unmounted. */
+        const sensors_state *tx = sensors_slot(ss, e->tx_robot, e->transmitter);
         put_lit(b, ",\"tx_robot\":");
         if (tx_ok)
             put_str(b, w->robots[e->tx_robot].name);
         else
             put_lit(b, "null");
         put_lit(b, ",\"transmitter\":");
-        if (tt && e->transmitter >= 0 && e->transmitter < tt->nsensors)
-            put_str(b, tt->sensors[e->transmitter].name);
+        if (tx)
+            put_str(b, tx->def->name);
         else
             put_lit(b, "null");
         put_lit(b, ",\"path\":[");
@@ -254,13 +252,18 @@ int sensors_reading_json(const sensors_sim *ss, const sensors_reading *r, bool e
 {
     if (!buf || len == 0)
         return -1;
+    buf[0] = '\0';
+    /* A copy may outlive its sensor: the slot (kept when unmounted) names it. */
+    const sensors_state *st = ss && r ? sensors_slot(ss, r->robot, r->sensor) : NULL;
+    if (!st)
+        return -1;
     const world_db *w = ss->w;
+    const world_sensor_def *d = st->def;
     jbuf b = {buf, 0, len, false};
-    const world_robot_type *t = &w->types[w->robots[r->robot].type];
     put_lit(&b, "{\"robot\":");
     put_str(&b, w->robots[r->robot].name);
     put_lit(&b, ",\"sensor\":");
-    put_str(&b, t->sensors[r->sensor].name);
+    put_str(&b, d->name);
     put_lit(&b, ",\"type\":");
     put_str(&b, world_sensor_kind_name(r->kind));
     put_lit(&b, ",\"t\":");
@@ -301,7 +304,7 @@ int sensors_reading_json(const sensors_sim *ss, const sensors_reading *r, bool e
             put_echoes(&b, ss, r);
         break;
     case WORLD_SENSOR_COLLISION: {
-        int z = (int)t->sensors[r->sensor].u.collision.zone;
+        int z = d->kind == WORLD_SENSOR_COLLISION ? (int)d->u.collision.zone : -1;
         const char *zone = z >= 0 && z < WORLD_ZONES ? zone_names[z] : "unknown";
         put_lit(&b, ",\"zone\":\"");
         put_raw(&b, zone, strlen(zone));
@@ -351,4 +354,25 @@ int sensors_reading_json(const sensors_sim *ss, const sensors_reading *r, bool e
     }
     put_lit(&b, "}");
     return b.full ? -1 : (int)b.len;
+}
+
+/* The largest buffer sensors_reading_json_grow() makes, bytes. */
+#define JSON_GROW_MAX ((size_t)1 << 30)
+
+int sensors_reading_json_grow(const sensors_sim *ss, const sensors_reading *r, bool echoes,
+                              char **buf, size_t *cap)
+{
+    if (!buf || !cap || !ss || !r || !sensors_slot(ss, r->robot, r->sensor))
+        return -1; /* no sensor to write: growing would not help */
+    int n;
+    /* Grow until the reading fits (a sonar's echo train, a long laser). */
+    while ((n = sensors_reading_json(ss, r, echoes, *buf, *buf ? *cap : 0)) < 0) {
+        size_t bigger = *buf && *cap > 0 ? 2 * *cap : 4096;
+        char *p = bigger <= JSON_GROW_MAX ? realloc(*buf, bigger) : NULL;
+        if (!p)
+            return -1;
+        *buf = p;
+        *cap = bigger;
+    }
+    return n;
 }

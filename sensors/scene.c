@@ -376,6 +376,29 @@ const double *sensors_scene_pose(const sensors_scene *s, int robot)
     return s->pose[robot];
 }
 
+int sensors_scene_get_pose(const sensors_scene *s, int robot, double pose[3])
+{
+    if (!s || !pose || robot < 0 || robot >= s->nrobots)
+        return -1;
+    memcpy(pose, s->pose[robot], sizeof s->pose[robot]);
+    return 0;
+}
+
+void sensors_scene_restore_poses(sensors_scene *s, const double (*pose)[3])
+{
+    for (int r = 0; r < s->nrobots; r++) {
+        s->dirty[r] = false;
+        memcpy(s->pending[r], pose[r], sizeof s->pending[r]);
+        if (!memcmp(s->pose[r], pose[r], sizeof s->pose[r]))
+            continue;
+        memcpy(s->pose[r], pose[r], sizeof s->pose[r]);
+        if (s->inst[r]) {
+            s->stale[r] = true;
+            s->tree_stale = true;
+        }
+    }
+}
+
 double sensors_floor_t(const double org[3], const double dir[3])
 {
     if (!(dir[2] < 0.0) || !(org[2] >= 0.0))

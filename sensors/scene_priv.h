@@ -1,8 +1,8 @@
 /*
  * scene_priv.h - inside the sensor scene: the Embree handles, the meshes in
  * double precision and the committed robot poses, shared by the sensor
- * models of this folder and by the benchmark that compares them with bare
- * Embree calls.
+ * models of this folder and by the bare Embree baseline (baseline.c) they
+ * are measured against.
  */
 #ifndef MARIE_SENSORS_SCENE_PRIV_H
 #define MARIE_SENSORS_SCENE_PRIV_H
@@ -91,6 +91,10 @@ void sensors_scene_sync(sensors_scene *s, int viewer);
 
 /* Robot pose as last committed: x, y (m), yaw (rad). */
 const double *sensors_scene_pose(const sensors_scene *s, int robot);
+
+/* Makes pose[r] every robot's committed pose, as sensors_scene_commit_poses()
+   would, and drops the poses set since the last commit (sensors_restore). */
+void sensors_scene_restore_poses(sensors_scene *s, const double (*pose)[3]);
 
 /* Where a ray from org along dir meets the floor z = 0, INFINITY if never. */
 double sensors_floor_t(const double org[3], const double dir[3]);

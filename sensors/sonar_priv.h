@@ -2,8 +2,11 @@
  * sonar_priv.h - inside the ultrasonic model: the transducers of one ping
  * resolved into physical constants, the ray bundle, the surfaces met and the
  * arrivals at each receiver. Shared by sonar_physics.c (air, directivity,
- * the bundle), sonar_trace.c (rays and image sources) and sonar.c (the
- * receiver).
+ * the bundle), sonar_pool.c (the call's memory and the arrivals at each
+ * receiver), sonar_trace.c (the bundle's rays), sonar_image.c (image
+ * sources) and sonar.c (the ping and the receiver). Calls go one way only:
+ * sonar.c uses the tracers, the tracers use sonar_pool.c and
+ * sonar_physics.c, and those two call none of the others.
  */
 #ifndef MARIE_SENSORS_SONAR_MODEL_H
 #define MARIE_SENSORS_SONAR_MODEL_H
@@ -132,7 +135,7 @@ typedef struct sonar_ear {
     sonar_bins *bins;
 } sonar_ear;
 
-/* A block of the scratch memory of one call (sonar.c). */
+/* A block of the scratch memory of one call (sonar_pool.c). */
 typedef struct sonar_chunk sonar_chunk;
 
 /* The rays of a bundle on their way (sonar_trace.c), kept for the next transmitter. */
@@ -174,16 +177,26 @@ typedef struct sonar_work {
     bool oom;                   /* an allocation failed: results are partial */
 } sonar_work;
 
-/* --- scratch memory (sonar.c) ---------------------------------------------- */
+/* --- scratch memory (sonar_pool.c) ----------------------------------------- */
+
+/* Puts a new block of at least n bytes (twice the last, if that is more) in
+   front of the pool; false (and w->oom) if out of memory. */
+bool sensors_sonar_reserve(sonar_work *w, size_t n);
 
 /* n bytes from the call's pool, aligned for any type; NULL (and w->oom) if
    out of memory. Nothing is freed before the call ends. */
 void *sensors_sonar_alloc(sonar_work *w, size_t n);
 
+/* The same, zeroed. */
+void *sensors_sonar_zalloc(sonar_work *w, size_t n);
+
 /* Makes room for element `need` of the array *v (capacity *cap, elements of
    `size` bytes): doubles it, from `first`, keeping the contents. False (and
    w->oom) if out of memory. */
 bool sensors_sonar_grow(sonar_work *w, void *v, int *cap, int need, size_t size, int first);
+
+/* Frees every block of the pool: the end of the call. */
+void sensors_sonar_release(sonar_work *w);
 
 /* --- small helpers ---------------------------------------------------------- */
 
@@ -331,7 +344,7 @@ void sensors_sonar_record(sonar_work *w, const double org[3], const double dir[3
 /* Adds to every receiver the specular paths of transmitter itx and its direct path. */
 void sensors_sonar_trace_specular(sonar_work *w, int itx);
 
-/* --- sonar.c -------------------------------------------------------------- */
+/* --- arrivals at the receivers (sonar_pool.c) ------------------------------ */
 
 /* Appends a specular or direct arrival to receiver irx. */
 void sensors_sonar_add(sonar_work *w, int irx, const sonar_contrib *c);

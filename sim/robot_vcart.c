@@ -1,8 +1,10 @@
 /*
  * robot_vcart.c - a virtual cart's definition from a robot type of the world
- * database: its control model, its PMC filters and the steering stop. It
- * lives in the composition layer so that the virtual cart knows nothing of
- * the world database.
+ * database: its control model, its PMC filters and the steering stop, on
+ * top of the software's own settings (vcart_base_def()). It lives in the
+ * composition layer so that the virtual cart knows nothing of the world
+ * database; the numbers of the MARIE cart are the world's alone
+ * (world_robot_type_default()).
  */
 #include <assert.h>
 
@@ -11,7 +13,7 @@
 void sim_vcart_def_from_type(vcart_def *d, const struct world_robot_type *t)
 {
     assert(d && t);
-    *d = vcart_default_def();
+    *d = vcart_base_def();
     const world_control_model_def *m = &t->model;
     d->wheelbase = m->wheelbase;
     d->rear_track = m->rear_track;
@@ -43,4 +45,14 @@ void sim_vcart_def_from_type(vcart_def *d, const struct world_robot_type *t)
                                     .derivative_interval = p->ds * sample};
     }
     d->board_error_limit = t->pmc.position_error_limit;
+}
+
+vcart_def sim_vcart_default_def(void)
+{
+    world_robot_type t;
+    world_robot_type_default(&t);
+    vcart_def d;
+    sim_vcart_def_from_type(&d, &t);
+    world_robot_type_free(&t);
+    return d;
 }

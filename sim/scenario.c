@@ -11,8 +11,6 @@
 #include "sim.h"
 #include "yaml_doc.h"
 
-#define DEG (M_PI / 180.0)
-
 /* Resolves rel against the directory of base ("" dir when base has none). */
 static int resolve_path(const char *base, const char *rel, char *out, size_t len)
 {
@@ -49,7 +47,7 @@ static const override_field override_fields[] = {
     OV(rear_left_wheel_radius, 0.01, 1.0, 1), OV(rear_right_wheel_radius, 0.01, 1.0, 1),
     OV(front_wheel_radius, 0.01, 1.0, 1), OV(wheelbase, 0.05, 10, 1),
     OV(rear_track, 0.05, 10, 1), OV(kingpin_track, 0.05, 10, 1),
-    OV(steer_arm_length, 0.005, 1, 1), OV(steer_arm_angle, -60, 60, DEG),
+    OV(steer_arm_length, 0.005, 1, 1), OV(steer_arm_angle, -60, 60, WORLD_DEG),
     OV(mass, 0.1, 10000, 1), OV(torque_constant, 1e-4, 10, 1),
     OV(emf_constant, 1e-4, 10, 1), OV(resistance, 1e-3, 1000, 1),
     OV(drive_static_friction, 0, 1000, 1), OV(drive_kinetic_friction, 0, 1000, 1),
@@ -115,7 +113,7 @@ static int parse_segment(yaml_doc *c, yaml_node *m, sim_command *cmd)
     if (ang) {
         if (yaml_number(c, ang, "angle", &cmd->angle))
             return -1;
-        cmd->angle *= DEG;
+        cmd->angle *= WORLD_DEG;
     }
     if (!len && !ang)
         return yaml_error(c, m, "%s needs 'length' (m)%s: every command carries a path length",
@@ -131,8 +129,8 @@ static int parse_segment(yaml_doc *c, yaml_node *m, sim_command *cmd)
             return -1;
         if ((n = yaml_get(m, "turn_accel")) && yaml_number(c, n, "turn_accel", &cmd->turn_accel))
             return -1;
-        cmd->turn_rate *= DEG;
-        cmd->turn_accel *= DEG;
+        cmd->turn_rate *= WORLD_DEG;
+        cmd->turn_accel *= WORLD_DEG;
     }
     return 0;
 }

@@ -1,7 +1,9 @@
 /*
- * sim.h - scenarios and the simulation instance: one world, the plant of
- * every robot, one PMC board and one virtual cart per robot, and every
- * sensor, all on one deterministic clock; `marie run` writes what it saw.
+ * sim.h - the composition layer: the robot-type adapters that wire a
+ * world's robot to its plant, board and virtual cart; scenarios; the
+ * simulation instance (one world, the plant of every robot, one PMC board
+ * and one virtual cart per robot, every sensor, the controllers, all on one
+ * deterministic clock) and the writers of what it does; `marie run`.
  *
  * Scenario files are YAML; paths in them are resolved from the file's
  * directory; angles are degrees in the file, radians here.
@@ -16,6 +18,7 @@
 
 #include "plant.h"
 #include "pmc_sim.h"
+#include "sensors.h"
 #include "vcart.h"
 #include "world.h"
 
@@ -71,6 +74,12 @@ int sim_pmc_configure(pmc_board *b, const world_pmc_def *d, bool stop_on_error);
  * the virtual cart's definition as the cart's own software would hold it.
  */
 void sim_vcart_def_from_type(vcart_def *d, const world_robot_type *t);
+
+/*
+ * The MARIE cart's virtual-cart definition: sim_vcart_def_from_type() of
+ * world_robot_type_default(), where its numbers are kept (docs/vcart.md).
+ */
+vcart_def sim_vcart_default_def(void);
 
 /* What a script step commands. */
 typedef enum sim_cmd_kind {
@@ -152,6 +161,392 @@ int sim_scenario_bind(sim_scenario *sc, const world_db *w, char *err, size_t err
 
 void sim_scenario_free(sim_scenario *sc);
 
+/* --- the instance ------------------------------------------------------------
+ *
+ * One world (immutable, shared by any number of instances) and everything
+ * that changes: the plant of every robot, one simulated PMC board and one
+ * virtual cart per robot, every sensor, the controllers and the clock. An
+ * instance is stepped by one thread at a time; callbacks run on that
+ * thread, inside the call that steps it. Times are seconds of simulated
+ * time, angles radians, lengths metres.
+ */
+
+/* What a call of this API returns; never a process exit code. */
+typedef enum sim_status {
+    SIM_OK = 0,
+    SIM_E_ARG,      /* an argument is wrong: NULL, NaN, out of range, no such robot or sensor */
+    SIM_E_INPUT,    /* the world or scenario cannot be simulated */
+    SIM_E_STATE,    /* not allowed in the present state (e.g. the virtual cart is detached) */
+    SIM_E_RUNTIME,  /* the simulation failed: a blow-up, a driver or writer error */
+    SIM_E_STOPPED,  /* stopped through sim_def.stop */
+    SIM_E_PLUGIN,   /* a controller plugin could not be loaded or refused to start */
+    SIM_E_NOMEM,    /* out of memory */
+} sim_status;
+
+/* A word for a status ("ok", "bad argument", ...). */
+const char *sim_status_name(sim_status st);
+
+/* How an instance is made. Start from sim_default_def(). */
+typedef struct sim_def {
+    double physics_rate;  /* Hz, 0 (default): the scenario's, else 1000 */
+    bool has_seed;        /* use seed below rather than the scenario's (default false) */
+    uint64_t seed;        /* noise streams; the scenario's, or 1, unless has_seed */
+    bool script;          /* run the scenario's scripts and controllers (default true) */
+    bool plugins;         /* allow controller plugins the scenario names (default true);
+                             false makes a scenario that names one an SIM_E_PLUGIN error */
+    const volatile sig_atomic_t *stop; /* when set non-zero, stepping stops with
+                                          SIM_E_STOPPED (default NULL) */
+} sim_def;
+
+/* The defaults above. */
+sim_def sim_default_def(void);
+
+typedef struct sim_instance sim_instance;
+
+/*
+ * Creates an instance of world w, with scenario sc or NULL (robots idle at
+ * their world poses, 1 kHz physics, seed 1). A scenario must have been bound
+ * to w (sim_scenario_bind). w and sc must outlive the instance. On failure
+ * *out is NULL and err names what is wrong.
+ */
+sim_status sim_create(const world_db *w, const sim_scenario *sc, const sim_def *def,
+                      sim_instance **out, char *err, size_t errlen);
+
+/* Frees an instance (controllers' fini is called, writers are not closed:
+   they are the caller's); safe on NULL. */
+void sim_destroy(sim_instance *s);
+
+/* Runs every instant up to the end of the next physics step. */
+sim_status sim_step(sim_instance *s);
+
+/*
+ * Runs every instant up to and including time t (s): physics steps, PMC
+ * samples, virtual-cart cycles, controllers, sensors and writers, each at
+ * its own period, in the order of docs/scenario.md. t at or before
+ * sim_time() does nothing; NaN is SIM_E_ARG. After a failure every call
+ * returns the same status: see sim_error().
+ */
+sim_status sim_advance_to(sim_instance *s, double t);
+
+/* Simulated time of the last instant run, s (0 before the first). */
+double sim_time(const sim_instance *s);
+
+/* Length of a physics step, s. */
+double sim_physics_dt(const sim_instance *s);
+
+/* The scenario's duration (s), or INFINITY without a scenario. */
+double sim_duration(const sim_instance *s);
+
+/* The status of the instance: SIM_OK while it runs well. */
+sim_status sim_state(const sim_instance *s);
+
+/* What went wrong, once sim_state() is not SIM_OK ("" before). */
+const char *sim_error(const sim_instance *s);
+
+/* The world and scenario (NULL if none) the instance was made of. */
+const world_db *sim_world(const sim_instance *s);
+const sim_scenario *sim_scenario_of(const sim_instance *s);
+
+/*
+ * Stops the instance with a status and a message, as a controller or a
+ * writer does when it cannot go on; the first failure is the one kept.
+ */
+void sim_fail(sim_instance *s, sim_status st, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* --- robots ---------------------------------------------------------------- */
+
+/* Number of robots (the world's, in its order). */
+int sim_robot_count(const sim_instance *s);
+
+/* Index of the robot called name, or -1. */
+int sim_robot_find(const sim_instance *s, const char *name);
+
+/* Name of a robot, or NULL for no such index. */
+const char *sim_robot_name(const sim_instance *s, int robot);
+
+/*
+ * The robot's virtual cart, for the vcart.h API the real cart's software
+ * uses; NULL for no such robot or once detached.
+ */
+vcart *sim_robot_vcart(sim_instance *s, int robot);
+
+/* The robot's PMC board, for the pmc.h driver API; NULL for no such robot. */
+pmc_board *sim_robot_pmc(sim_instance *s, int robot);
+
+/*
+ * Detaches the virtual cart from the board: the cart is no longer cycled
+ * and sim_robot_vcart() returns NULL, so that software can drive the PMC
+ * itself, as the MARIE cart's low-level software did. The axes keep what
+ * the cart last loaded until the caller changes it. There is no re-attach.
+ */
+sim_status sim_robot_detach_vcart(sim_instance *s, int robot);
+
+/* Ground truth, which the robot's own software must not see. */
+typedef struct sim_truth {
+    plant_robot_state state;    /* pose, speeds, steering, wheels, motors, slip, bumpers */
+    bool contact;               /* the chassis touches an obstacle or a robot */
+} sim_truth;
+
+/* The robot's ground truth at sim_time(). */
+sim_status sim_robot_truth(const sim_instance *s, int robot, sim_truth *out);
+
+/*
+ * Moves a robot to x, y (m) heading yaw (rad) at rest, as ASSIM's
+ * interface allowed: refused (SIM_E_STATE, with the reason in err) when the
+ * cart's outline would overlap an obstacle or another robot or leave the
+ * floor. The virtual cart is not told: its dead reckoning goes on from
+ * where it was (call vcart_set_pose() to tell it).
+ */
+sim_status sim_robot_place(sim_instance *s, int robot, double x, double y, double yaw,
+                           char *err, size_t errlen);
+
+/* --- sensors --------------------------------------------------------------- */
+
+/* Number of sensor slots of a robot (its type's, then those mounted). */
+int sim_sensor_count(const sim_instance *s, int robot);
+
+/* Index of the robot's sensor called name, or -1. */
+int sim_sensor_find(const sim_instance *s, int robot, const char *name);
+
+/* The latest reading of a sensor (t < 0 before its first sample); NULL for
+   no such robot or sensor. Valid until the instance is stepped again. */
+const sensors_reading *sim_sensor_reading(const sim_instance *s, int robot, int sensor);
+
+/* The sensors of the instance, read-only (for sensors_reading_json() and
+   for drawing); NULL only without robots. */
+const sensors_sim *sim_sensors(const sim_instance *s);
+
+/*
+ * Called once for every reading a sensor produces, in the sensor phase of
+ * its instant, robots and sensors in index order. Several may be set;
+ * remove one with sim_remove_sensor_callback(). Returns an id, or -1.
+ */
+typedef void (*sim_sensor_callback)(void *ctx, sim_instance *s, const sensors_reading *r);
+int sim_add_sensor_callback(sim_instance *s, sim_sensor_callback fn, void *ctx);
+sim_status sim_remove_sensor_callback(sim_instance *s, int id);
+
+/* Switches a sensor off (it stops sampling; its latest reading stays) or on. */
+sim_status sim_sensor_enable(sim_instance *s, int robot, int sensor, bool on);
+
+/*
+ * Mounts a sensor on a robot at run time (def is copied and checked as the
+ * world loader checks one) and returns its index in *index; unmounts one.
+ */
+sim_status sim_sensor_mount(sim_instance *s, int robot, const world_sensor_def *def,
+                            int *index, char *err, size_t errlen);
+sim_status sim_sensor_unmount(sim_instance *s, int robot, int sensor);
+
+/* --- controllers ------------------------------------------------------------
+ *
+ * A controller is the robot's own software: a function called at its rate
+ * on the one clock. Its inputs are read at the tick; it runs `latency`
+ * later, which models the compute and bus delays of the real-time system:
+ * what it commands through vcart.h or pmc.h takes effect then. Controllers
+ * run after the sensors of their instant, in the order they were added.
+ */
+
+/* What a controller reads at its tick: copies, valid during its call. */
+typedef struct sim_controller_input {
+    double tick;                 /* s, when these were read */
+    double now;                  /* s, when the controller runs (tick + latency) */
+    int robot;
+    bool has_vcart;              /* false once detached: the rest of the cart's part is zero */
+    vcart_pose estimate;         /* dead-reckoned pose at the tick */
+    vcart_state state;           /* the cart's state at the tick */
+    int nevents;                 /* the cart's events since the previous tick ... */
+    const vcart_event *events;   /* ... oldest first (at most SIM_CONTROLLER_EVENTS) */
+    long events_lost;            /* events beyond those, since the previous tick */
+    int nsensors;                /* the robot's sensor slots */
+    const sensors_reading *const *readings; /* latest reading of each at the tick;
+                                               NULL for an unmounted slot */
+    bool has_truth;              /* asked for with sim_controller_def.truth */
+    sim_truth truth;             /* ground truth at the tick (test harnesses only) */
+} sim_controller_input;
+
+#define SIM_CONTROLLER_EVENTS 64
+
+/*
+ * One step of a controller. Returns 0; non-zero stops the instance with
+ * SIM_E_RUNTIME and the message the step left in err.
+ */
+typedef int (*sim_controller_fn)(void *ctx, sim_instance *s, const sim_controller_input *in,
+                                 char *err, size_t errlen);
+
+/* A controller. Start from sim_controller_default_def(). */
+typedef struct sim_controller_def {
+    const char *name;      /* for messages and events (copied; default "controller") */
+    int robot;             /* index of its robot (required) */
+    double rate;           /* Hz, > 0 and at most the physics rate (default 10) */
+    double phase;          /* s, first tick (default 0); ticks at phase + k / rate */
+    double latency;        /* s, >= 0 and below 10 s (default 0) */
+    bool truth;            /* also read the ground truth (default false) */
+    sim_controller_fn step;/* required */
+    void *ctx;             /* passed back */
+    void (*fini)(void *ctx); /* called by sim_destroy and sim_remove_controller (may be NULL) */
+} sim_controller_def;
+
+/* The defaults above. */
+sim_controller_def sim_controller_default_def(void);
+
+/* Adds a controller; its id in *id (may be NULL). */
+sim_status sim_add_controller(sim_instance *s, const sim_controller_def *def, int *id,
+                              char *err, size_t errlen);
+
+/* Removes a controller: pending runs are dropped and its fini is called. */
+sim_status sim_remove_controller(sim_instance *s, int id);
+
+/* --- controller plugins ------------------------------------------------------
+ *
+ * A scenario names plugins per robot:
+ *   robots: {cart1: {controllers: [{plugin: ./libmine.so, rate: 10, latency: 0.02,
+ *                                   args: {gain: 2, waypoints: [[1, 0], [2, 1]]}}]}}
+ * A plugin is a shared object built against this header that exports
+ *   int  marie_controller_abi;                         (= SIM_PLUGIN_ABI)
+ *   int  marie_controller_init(const sim_plugin_info *info, void **ctx,
+ *                              char *err, size_t errlen);   0, or non-zero + err
+ *   int  marie_controller_step(void *ctx, sim_instance *s,
+ *                              const sim_controller_input *in, char *err, size_t errlen);
+ *   void marie_controller_fini(void *ctx);             (optional)
+ * Loading a scenario that names plugins runs their code with the user's
+ * rights: `marie check` lists them and `--no-plugins` refuses them.
+ */
+#define SIM_PLUGIN_ABI 1
+
+/* A value of a plugin's `args`, as parsed from the scenario. */
+typedef enum sim_arg_kind {
+    SIM_ARG_NULL = 0,
+    SIM_ARG_BOOL,
+    SIM_ARG_NUMBER,   /* finite; angles as written (degrees in files) */
+    SIM_ARG_STRING,
+    SIM_ARG_LIST,
+    SIM_ARG_MAP,
+} sim_arg_kind;
+
+typedef struct sim_arg {
+    sim_arg_kind kind;
+    const char *key;          /* within a map: the key, else NULL */
+    bool boolean;
+    double number;
+    const char *string;       /* also the text of a number or boolean */
+    int n;                    /* list items or map entries */
+    const struct sim_arg *items;
+    int line, col;            /* where it is in the scenario file */
+} sim_arg;
+
+/* The entry of a map called key, or NULL (also for a non-map). */
+const sim_arg *sim_arg_get(const sim_arg *map, const char *key);
+/* A number of a map, or fallback when absent; -1 (with err naming the key and
+   line) when present but not a number or outside lo..hi. */
+int sim_arg_number(const sim_arg *map, const char *key, double fallback, double lo,
+                   double hi, double *out, char *err, size_t errlen);
+
+/* What a plugin's init is told. */
+typedef struct sim_plugin_info {
+    int abi;                  /* SIM_PLUGIN_ABI */
+    const char *path;         /* the shared object as resolved */
+    int robot;                /* index of its robot */
+    const char *robot_name;
+    double rate, latency;     /* Hz, s */
+    const sim_arg *args;      /* a map (SIM_ARG_MAP, maybe empty) */
+    sim_instance *instance;   /* for reading the world, robots and sensors */
+} sim_plugin_info;
+
+/* --- events ----------------------------------------------------------------- */
+
+/* Something that happened, as written to events.csv. */
+typedef struct sim_event {
+    double t;            /* s */
+    int robot;           /* index, or -1 for the run itself */
+    const char *kind;    /* "script", "bumper", "following_error", "segment_complete",
+                            "limit", "invalid_command", "controller", "video", ... */
+    const char *detail;  /* words and SI numbers */
+} sim_event;
+
+/* Reports an event of the caller's own (a controller's, say) to the writers. */
+void sim_log_event(sim_instance *s, int robot, const char *kind, const char *detail);
+
+/* Events of one kind reported so far (every kind: NULL). */
+long sim_event_count(const sim_instance *s, const char *kind);
+
+/* --- writers -------------------------------------------------------------------
+ *
+ * Outputs are writers attached to an instance, not owned by it: log.csv,
+ * events.csv, sensors.jsonl, frames and path.png are writers of this kind,
+ * and so is anything a user attaches. Each callback returns 0, or -1 with a
+ * message in err, which stops the instance with SIM_E_RUNTIME.
+ */
+typedef struct sim_writer_def {
+    const char *name;     /* for messages */
+    void *ctx;
+    double rate;          /* Hz, on_sample's rate (ticks at k / rate); 0: no samples */
+    int (*on_sample)(void *ctx, sim_instance *s, char *err, size_t errlen);
+    int (*on_sensor)(void *ctx, sim_instance *s, const sensors_reading *r, char *err,
+                     size_t errlen);
+    int (*on_event)(void *ctx, sim_instance *s, const sim_event *ev, char *err, size_t errlen);
+    /* Finishes the output (flush, close, draw): sim_writer_close(). */
+    int (*on_close)(void *ctx, sim_instance *s, char *err, size_t errlen);
+    void (*on_free)(void *ctx);
+} sim_writer_def;
+
+typedef struct sim_writer sim_writer;
+
+/* A writer of the caller's own, from its callbacks (def is copied). */
+sim_writer *sim_writer_create(const sim_writer_def *def);
+
+/*
+ * The writers of `marie run` (docs/scenario.md describes their files):
+ * log.csv at rate Hz; events.csv, written line by line as events happen;
+ * sensors.jsonl of the readings filter accepts ("robot/sensor" names, NULL:
+ * every reading), with sonar echo trains when echoes; path.png, sampled at
+ * rate Hz and drawn at close. NULL with a message on failure.
+ */
+sim_writer *sim_writer_log(const char *path, double rate, char *err, size_t errlen);
+sim_writer *sim_writer_events(const char *path, char *err, size_t errlen);
+sim_writer *sim_writer_sensors(const char *path, int nfilter, const char *const *filter,
+                               bool echoes, char *err, size_t errlen);
+sim_writer *sim_writer_plot(const char *path, double rate, char *err, size_t errlen);
+
+/* Frames: PNG files DIR/000000.png, ... drawn at rate Hz from a view. */
+typedef struct sim_frames_def {
+    const char *dir;      /* folder of the frames (must exist) */
+    double rate;          /* Hz (default 10) */
+    int width, height;    /* px (default 640 x 480) */
+    const char *view;     /* top | chase | fixed | sensors (default top) */
+    int robot;            /* followed robot (default 0) */
+    const char *gl;       /* osmesa | egl (default osmesa) */
+    bool has_eye;         /* fixed view: eye and target below (default: the view's own) */
+    double eye[3], target[3]; /* m */
+} sim_frames_def;
+sim_frames_def sim_frames_default_def(void);
+sim_writer *sim_writer_frames(const sim_frames_def *def, const world_db *w, char *err,
+                              size_t errlen);
+/* Frames written so far. */
+long sim_writer_frames_count(const sim_writer *wr);
+
+/* Attaches a writer (at most once, to one instance); it is called from then on. */
+sim_status sim_attach_writer(sim_instance *s, sim_writer *wr, char *err, size_t errlen);
+
+/* Detaches it and finishes its output (on_close); the first error is returned. */
+sim_status sim_writer_close(sim_writer *wr, char *err, size_t errlen);
+
+/* Frees a writer (closed or not: an open one is detached without on_close). */
+void sim_writer_destroy(sim_writer *wr);
+
+/* --- snapshots -------------------------------------------------------------- */
+
+/*
+ * The whole state of an instance: plant, boards, virtual carts, sensors,
+ * controllers' schedules and pending runs, scripts, the clock. Restoring it
+ * into the instance it came from (or one made of the same world, scenario
+ * and controllers) and stepping on gives byte-identical outputs from that
+ * point. A controller's own data (its ctx) is its own business.
+ */
+typedef struct sim_snapshot sim_snapshot;
+sim_status sim_save(const sim_instance *s, sim_snapshot **out, char *err, size_t errlen);
+sim_status sim_restore(sim_instance *s, const sim_snapshot *snap, char *err, size_t errlen);
+void sim_snapshot_free(sim_snapshot *snap);
+
 /* How a run is carried out. */
 typedef struct sim_run_def {
     const char *out_dir;    /* where outputs go (required) */
@@ -174,13 +569,15 @@ typedef struct sim_run_result {
 } sim_run_result;
 
 /*
- * Runs a bound scenario over its world and writes log.csv, events.csv,
- * sensors.jsonl, frames/, path.png and summary.json into def->out_dir.
- * Returns 0; 2 for bad input found before anything ran; 3 for a runtime
- * failure (written into summary.json as well); 4 when stopped by def->stop.
+ * Runs a bound scenario over its world: an instance, the scenario's script,
+ * and the writers of log.csv, events.csv, sensors.jsonl, frames/, path.png,
+ * then summary.json, into def->out_dir. SIM_E_INPUT for bad input found
+ * before anything ran (an output folder that is not empty, say);
+ * SIM_E_RUNTIME for a failure while running (written into summary.json as
+ * well); SIM_E_STOPPED when stopped by def->stop.
  */
-int sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def *def,
-            sim_run_result *res, char *err, size_t errlen);
+sim_status sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def *def,
+                   sim_run_result *res, char *err, size_t errlen);
 
 /*
  * Writes v as printf's "%.*f" does with 0..6 decimals, into buf (32 bytes or

@@ -1,6 +1,8 @@
 /*
- * sim_priv.h - the simulation instance, private to sim/: what `marie
- * run` and `marie bench` step, and what the output writers read.
+ * sim_priv.h - inside the simulation instance, private to sim/: the state
+ * behind sim.h's instance, its controllers and writers, shared by the clock
+ * (sim.c), the controllers (control.c), the scenario script (script.c), the
+ * writers (writer.c, writers.c) and snapshots (snapshot.c).
  */
 #ifndef MARIE_SIM_PRIV_H
 #define MARIE_SIM_PRIV_H
@@ -8,70 +10,127 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#include "pmc.h"
-#include "sensors.h"
-#include "plant.h"
 #include "run_priv.h"
 #include "sim.h"
-#include "vcart.h"
+
+#define SIM_NS 1000000000LL
 
 /* Events counted in summary.json, by name. */
 #define SIM_EVENT_NAMES 6
 extern const char *const sim_event_names[SIM_EVENT_NAMES];
 
+/* Seconds to the clock's nanoseconds, rounded to nearest. */
+int64_t sim_ns(double seconds);
+
 typedef struct sim_robot_rt {
     int index;                      /* robot in the world */
     const sim_robot_script *script; /* NULL when the scenario leaves it idle */
-    sim_pmc_link link;            /* the board's wires onto the plant */
+    sim_pmc_link link;              /* the board's wires onto the plant */
     pmc_board *pmc;
     vcart *vc;
+    bool detached;                  /* the cart is no longer cycled */
     int64_t pmc_period, next_pmc;   /* ns */
     int64_t vc_period, next_vc;     /* ns */
     int next_timed;                 /* next script step to check for `at` */
-    char exception[32];             /* active exception, for frames */
-    sim_path_series truth, est, cmd;
 } sim_robot_rt;
 
-typedef struct sim_instance sim_instance;
+/* Inputs read at a tick, held until the controller runs (tick + latency). */
+typedef struct sim_ctl_run {
+    int64_t at;                     /* ns, when it runs */
+    sim_controller_input in;        /* pointers into the arrays below */
+    vcart_event events[SIM_CONTROLLER_EVENTS];
+    int nslots;                     /* room in copies and readings */
+    sensors_reading *copies;        /* owned deep copies of the readings */
+    const sensors_reading **readings;
+} sim_ctl_run;
 
-/* What the run attaches to the clock. */
-typedef struct sim_hooks {
+typedef struct sim_ctl {
+    int id;                         /* index in the instance's list */
+    bool live;                      /* not removed */
+    char name[64];
+    sim_controller_def def;
+    int64_t period, next_tick, latency; /* ns */
+    /* The robot's events since the previous tick. */
+    vcart_event events[SIM_CONTROLLER_EVENTS];
+    int nevents;
+    long events_lost;
+    /* Pending runs, a ring in order of their times (ticks come in order and
+       the latency is fixed). */
+    sim_ctl_run *ring;
+    int cap, head, count;
+} sim_ctl;
+
+typedef struct sim_callback {
+    sim_sensor_callback fn;
     void *ctx;
-    int64_t log_period, next_log;     /* ns; INT64_MAX when off */
-    int64_t frame_period, next_frame; /* ns; INT64_MAX when off */
-    void (*on_log)(sim_instance *s, void *ctx);
-    void (*on_frame)(sim_instance *s, void *ctx);
-    void (*on_sensors)(sim_instance *s, void *ctx);
-} sim_hooks;
+    bool live;
+} sim_callback;
+
+struct sim_writer {
+    sim_writer_def def;
+    char name[64];
+    sim_instance *owner;            /* NULL while not attached */
+    int64_t period, next;           /* ns; INT64_MAX without samples */
+};
 
 struct sim_instance {
-    const sim_scenario *sc;
+    const sim_scenario *sc;         /* NULL without a scenario */
     const world_db *w;
+    sim_def def;
+    uint64_t seed;
     plant_world *plant;
-    sensors_scene *scene;           /* NULL without sensors */
+    sensors_scene *scene;
     sensors_sim *sensors;
     int nrobots;
     sim_robot_rt *robots;
-    int64_t t, end, dt, physics_t;  /* ns */
+    int64_t t, end, dt, physics_t;  /* ns; end INT64_MAX without a scenario */
     bool started;
-    sim_hooks hooks;
-    FILE *events;                   /* events.csv, or NULL */
+    bool script;                    /* the scenario's script runs */
+    int nctl, capctl;
+    sim_ctl *ctl;
+    int ncb, capcb;
+    sim_callback *cb;
+    int nwriters, capwriters;
+    sim_writer **writers;           /* attached, in order */
     long events_total;
     long event_kind_count[SIM_EVENT_NAMES];
-    const volatile sig_atomic_t *stop;
-    int status;                     /* 0 running fine, 3 failed, 4 stopped */
+    sim_status status;
     char error[2048];
 };
 
-/* Builds the plant, every robot's board and cart, and every sensor. */
-int sim_instance_create(sim_instance *s, const sim_scenario *sc, const world_db *w,
-                        char *err, size_t errlen);
-void sim_instance_destroy(sim_instance *s);
+/* --- control.c ---------------------------------------------------------------- */
 
-/* Writes one row of events.csv (robot -1: the run itself) and counts it. */
-void sim_log_event(sim_instance *s, int robot, const char *event, const char *detail);
+/* The earliest instant a controller ticks or runs (INT64_MAX if none). */
+int64_t sim_controllers_due(const sim_instance *s);
+/* Ticks and runs every controller due at s->t. */
+void sim_controllers_run(sim_instance *s);
+/* Hands one of a robot's virtual-cart events to its controllers. */
+void sim_controllers_event(sim_instance *s, int robot, const vcart_event *ev);
+/* Calls every fini and frees the controllers. */
+void sim_controllers_free(sim_instance *s);
 
-/* Runs every instant up to and including `until` (ns). Returns s->status. */
-int sim_instance_advance(sim_instance *s, int64_t until);
+/* --- script.c ----------------------------------------------------------------- */
+
+/* Gives the script steps due at s->t to the virtual carts. */
+void sim_script_timed(sim_instance *s);
+/* The script's reactions to one of a robot's events. */
+void sim_script_event(sim_instance *s, sim_robot_rt *r, const vcart_event *ev);
+
+/* --- sim.c -------------------------------------------------------------------- */
+
+/* Logs the cart's queued events and passes them on (script, controllers). */
+void sim_drain_events(sim_instance *s, sim_robot_rt *r);
+
+/* --- writer.c ----------------------------------------------------------------- */
+
+/* The earliest sample any attached writer is due (INT64_MAX if none). */
+int64_t sim_writers_due(const sim_instance *s);
+/* Samples every writer due at s->t, in the order they were attached. */
+void sim_writers_sample(sim_instance *s);
+/* Hands a reading or an event to every attached writer. */
+void sim_writers_sensor(sim_instance *s, const sensors_reading *r);
+void sim_writers_event(sim_instance *s, const sim_event *ev);
+/* Detaches every writer (they stay the caller's). */
+void sim_writers_detach_all(sim_instance *s);
 
 #endif

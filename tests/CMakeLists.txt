@@ -27,4 +27,36 @@ foreach(mod world mesh plant pmc vcart sensors sonar render run)
   add_test(NAME ${exe} COMMAND ${exe} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(${exe} PROPERTIES TIMEOUT 900 ENVIRONMENT
     "CMOCKA_MESSAGE_OUTPUT=stdout;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+  # Robot types are found as an installed marie finds them (the build tree
+  # has the install's layout), whatever MARIE_PATH the caller has set.
+  set_tests_properties(${exe} PROPERTIES ENVIRONMENT_MODIFICATION "MARIE_PATH=unset:")
 endforeach()
+
+# The layering rules of docs/architecture.md ("Layers and includes") over
+# every #include of the tree, and over planted violations, which the check
+# must report exactly (tests/fixtures/layers/expected.txt). Scripts, not
+# programs: they need nothing built.
+add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+add_test(NAME layers_planted COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers_planted.cmake
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# The installed package used from outside the tree (tests/install/run.sh):
+# cmake --install into a temporary prefix, a program built against it with
+# find_package(marie) and with pkg-config (shared, and --static), the prefix
+# moved and its marie run from elsewhere, and no source path in the
+# installed binaries. A POSIX shell script: it drives cmake, cc and
+# pkg-config. Under MARIE_SANITIZE the program is built with the sanitizers
+# too (the installed libraries need their runtime) and the check of source
+# paths is skipped (run.sh says why).
+set(consumer_flags "")
+if(MARIE_SANITIZE)
+  set(consumer_flags "-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all")
+endif()
+add_test(NAME test_install COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh
+         ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_COMMAND} ${CMAKE_C_COMPILER}
+         ${PKG_CONFIG_EXECUTABLE} ${CMAKE_GENERATOR} "${consumer_flags}")
+set_tests_properties(test_install PROPERTIES TIMEOUT 300
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0"
+  ENVIRONMENT_MODIFICATION "MARIE_PATH=unset:")

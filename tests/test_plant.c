@@ -3,7 +3,8 @@
  * the real ODE: the steady speed the motor model predicts, breakaway, the
  * steering trapezoid against the closed-form four-bar, the turning radius,
  * tyre slip on an oily patch, pushing into a wall, carts colliding,
- * overrides, bit-identical runs, blow-up reports and refused inputs.
+ * overrides, bit-identical runs, blow-up reports, refused inputs, and runs
+ * branched from a snapshot.
  *
  * Expected values are computed here from the robot type's constants.
  */
@@ -714,6 +715,224 @@ static void test_place(void **state)
     world_free(&w);
 }
 
+/* --- snapshots ----------------------------------------------------------- */
+
+/* Steps after a save that each branch runs and records. */
+#define BRANCH_STEPS 1000
+
+/* The inputs of step i, set at its start: the drives apart, the steering to
+   and fro (sticking where the sine turns). */
+static void inputs_start(plant_world *p, long i, double drive_u)
+{
+    double t = plant_time(p);
+    assert_int_equal(plant_set_output_at(p, 0, WORLD_AXIS_LEFT, drive_u + 0.2 * sin(0.011 * i), t), 0);
+    assert_int_equal(plant_set_output_at(p, 0, WORLD_AXIS_RIGHT, drive_u, t), 0);
+    assert_int_equal(plant_set_output_at(p, 0, WORLD_AXIS_STEER, 0.25 * sin(0.007 * i), t), 0);
+}
+
+/* And the ones set 0.4 ms into it, as a servo sampling faster would. */
+static void inputs_mid(plant_world *p, long i, double drive_u)
+{
+    double t = plant_time(p) + 0.4e-3;
+    assert_int_equal(plant_set_output_at(p, 0, WORLD_AXIS_RIGHT, drive_u - 0.2 * cos(0.013 * i), t), 0);
+}
+
+/* Steps i0 .. i0 + BRANCH_STEPS - 1, the first one's inputs already set
+   (before the save), recording the whole ground truth after each. */
+static void branch(plant_world *p, long i0, double drive_u, plant_robot_state *rec)
+{
+    for (long k = 0; k < BRANCH_STEPS; k++) {
+        if (k > 0) {
+            inputs_start(p, i0 + k, drive_u);
+            inputs_mid(p, i0 + k, drive_u);
+        }
+        step(p);
+        plant_state(p, 0, &rec[k]);
+    }
+}
+
+/*
+ * Drives on for 1 s from a save, then again from the same snapshot restored
+ * into the same plant and into a plant of another copy of the world: the
+ * three branches are bit-identical at every step. The save falls between
+ * the inputs of a step and the step, so what the inputs set during it add up
+ * to is part of what is saved.
+ */
+static void snapshot_branches(world_db *w, world_db *copy, double drive_u, long before,
+                              bool contact)
+{
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(w, &def);
+    for (long i = 0; i < before; i++) {
+        inputs_start(p, i, drive_u);
+        inputs_mid(p, i, drive_u);
+        step(p);
+    }
+    inputs_start(p, before, drive_u);
+    inputs_mid(p, before, drive_u);
+    plant_robot_state at_save = state_of(p, 0);
+    if (contact)
+        assert_true(at_save.bumper[WORLD_ZONE_FRONT] && at_save.bumper_force[WORLD_ZONE_FRONT] > 50);
+    double t_save = plant_time(p);
+    plant_snapshot *snap = plant_save(p);
+    assert_non_null(snap);
+
+    plant_robot_state *rec[3];
+    for (int b = 0; b < 3; b++) {
+        rec[b] = calloc(BRANCH_STEPS, sizeof *rec[b]);
+        assert_non_null(rec[b]);
+    }
+    branch(p, before, drive_u, rec[0]);
+    char err[512] = "";
+    assert_int_equal(plant_restore(p, snap, err, sizeof err), 0);
+    assert_true(plant_time(p) == t_save);
+    plant_robot_state s = state_of(p, 0);
+    assert_memory_equal(&s, &at_save, sizeof s);
+    branch(p, before, drive_u, rec[1]);
+
+    plant_world *q = plant_new(copy, &def);
+    assert_int_equal(plant_restore(q, snap, err, sizeof err), 0);
+    branch(q, before, drive_u, rec[2]);
+    for (long k = 0; k < BRANCH_STEPS; k++) {
+        assert_memory_equal(&rec[0][k], &rec[1][k], sizeof rec[0][k]);
+        assert_memory_equal(&rec[0][k], &rec[2][k], sizeof rec[0][k]);
+        if (contact)
+            assert_true(rec[0][k].bumper[WORLD_ZONE_FRONT]);
+    }
+    /* The branch did something: it steered, and turned on the floor or
+       pushed harder and softer at the wall. */
+    const plant_robot_state *last = &rec[0][BRANCH_STEPS - 1];
+    print_message("from t = %.3f s: x %.4f -> %.4f m, yaw %.4f -> %.4f rad, steer %.4f -> "
+                  "%.4f rad, front bumper %.1f N\n", t_save, at_save.x, last->x, at_save.yaw,
+                  last->yaw, at_save.steer_left, last->steer_left,
+                  last->bumper_force[WORLD_ZONE_FRONT]);
+    assert_true(fabs(last->steer_left - at_save.steer_left) > 1 * DEG);
+    if (contact) {
+        /* Against the wall the push changes as the drives do. */
+        double lo = INFINITY, hi = 0;
+        for (long k = 0; k < BRANCH_STEPS; k++) {
+            lo = fmin(lo, rec[0][k].bumper_force[WORLD_ZONE_FRONT]);
+            hi = fmax(hi, rec[0][k].bumper_force[WORLD_ZONE_FRONT]);
+        }
+        print_message("front bumper force %.1f .. %.1f N\n", lo, hi);
+        assert_true(lo > 50 && hi > lo + 20);
+    } else {
+        assert_true(fabs(last->yaw - at_save.yaw) > 1e-3);
+    }
+    plant_snapshot_free(snap);
+    for (int b = 0; b < 3; b++)
+        free(rec[b]);
+    plant_destroy(q);
+    plant_destroy(p);
+}
+
+/* On an open floor, 1 s after the start. */
+static void test_snapshot_floor(void **state)
+{
+    (void)state;
+    world_db w, copy;
+    world_flat(&w, 1, 1.0);
+    world_flat(&copy, 1, 1.0);
+    snapshot_branches(&w, &copy, 0.5, 1000, false);
+    world_free(&w);
+    world_free(&copy);
+}
+
+/* Pushing into a wall: the chassis contact is there before the save and
+   all through the branches. */
+static void test_snapshot_wall(void **state)
+{
+    (void)state;
+    world_db w, copy;
+    world_file(&w, FIXTURE("plant_wall.yaml"));
+    world_file(&copy, FIXTURE("plant_wall.yaml"));
+    /* The wall is 0.3 m ahead: pushing from t = 1 s on. */
+    snapshot_branches(&w, &copy, 0.7, 1500, true);
+    world_free(&w);
+    world_free(&copy);
+}
+
+/* A snapshot fits a plant of the same world, robots and step only; a refused
+   restore changes nothing. A blow-up is state too. */
+static void test_snapshot_refused(void **state)
+{
+    (void)state;
+    world_db one, two, other, renamed;
+    world_flat(&one, 1, 1.0);
+    world_flat(&two, 2, 1.0);
+    world_flat(&other, 1, 1.0);
+    snprintf(other.name, sizeof other.name, "elsewhere");
+    world_flat(&renamed, 1, 1.0);
+    snprintf(renamed.robots[0].name, sizeof renamed.robots[0].name, "mover");
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&one, &def);
+    drive(p, 0, 0.5);
+    run(p, 0.2);
+    plant_snapshot *snap = plant_save(p);
+    assert_non_null(snap);
+
+    char err[512] = "";
+    plant_world *q = plant_new(&two, &def);
+    plant_robot_state before = state_of(q, 0);
+    assert_int_equal(plant_restore(q, snap, err, sizeof err), -1);
+    print_message("%s\n", err);
+    assert_non_null(strstr(err, "robot count 1 and obstacle count 0, this plant's are 2 and 0"));
+    plant_robot_state after = state_of(q, 0);
+    assert_memory_equal(&before, &after, sizeof before);
+    plant_destroy(q);
+    q = plant_new(&other, &def);
+    assert_int_equal(plant_restore(q, snap, err, sizeof err), -1);
+    print_message("%s\n", err);
+    assert_non_null(strstr(err, "taken in world 'plant-test', this plant is of world 'elsewhere'"));
+    plant_destroy(q);
+    q = plant_new(&renamed, &def);
+    assert_int_equal(plant_restore(q, snap, err, sizeof err), -1);
+    assert_non_null(strstr(err, "robot 0 is 'cart0', in this plant 'mover'"));
+    plant_destroy(q);
+    plant_def slow = def;
+    slow.dt = 0.002;
+    q = plant_new(&one, &slow);
+    assert_int_equal(plant_restore(q, snap, err, sizeof err), -1);
+    print_message("%s\n", err);
+    assert_non_null(strstr(err, "steps of 0.001 s, this plant steps 0.002 s"));
+    assert_true(plant_time(q) == 0.0);
+    plant_destroy(q);
+    plant_destroy(p);
+    plant_snapshot_free(snap);
+    plant_snapshot_free(NULL);
+
+    /* Blown up after the save: the restored plant steps again; the snapshot
+       of the blown-up one carries the failure into a fresh plant. */
+    def.max_speed = 0.3;
+    p = plant_new(&one, &def);
+    drive(p, 0, 1.0);
+    snap = plant_save(p);
+    assert_non_null(snap);
+    char first[512] = "";
+    int rc = 0;
+    for (int i = 0; i < 2000 && !(rc = plant_step(p, first, sizeof first)); i++)
+        ;
+    assert_int_equal(rc, -1);
+    plant_snapshot *broken = plant_save(p);
+    assert_non_null(broken);
+    assert_int_equal(plant_restore(p, snap, err, sizeof err), 0);
+    assert_true(plant_time(p) == 0.0);
+    assert_int_equal(plant_step(p, err, sizeof err), 0);
+    q = plant_new(&one, &def);
+    assert_int_equal(plant_restore(q, broken, err, sizeof err), 0);
+    char again[512] = "";
+    assert_int_equal(plant_step(q, again, sizeof again), -1);
+    assert_string_equal(first, again);
+    plant_destroy(q);
+    plant_destroy(p);
+    plant_snapshot_free(snap);
+    plant_snapshot_free(broken);
+    world_free(&one);
+    world_free(&two);
+    world_free(&other);
+    world_free(&renamed);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -733,6 +952,9 @@ int main(void)
         cmocka_unit_test(test_output_time_weighted),
         cmocka_unit_test(test_refuses_non_finite),
         cmocka_unit_test(test_place),
+        cmocka_unit_test(test_snapshot_floor),
+        cmocka_unit_test(test_snapshot_wall),
+        cmocka_unit_test(test_snapshot_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

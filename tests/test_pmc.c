@@ -2,7 +2,8 @@
  * test_pmc.c - the simulated PMC board (LM628 semantics) driving the real
  * ODE plant of one MARIE cart: unit conversions, the PID arithmetic, the
  * trapezoidal profile, velocity mode, a blocked axis, refused commands,
- * stops, breakpoints, define home and reset.
+ * stops, breakpoints, define home, reset, and a move branched from a
+ * snapshot.
  *
  * The loop is the scheduler's: servo samples every 2048 / f_clk on the
  * simulation clock, a 1 ms physics step whenever one falls due.
@@ -1087,6 +1088,160 @@ static void test_deterministic(void **state)
     assert_true(g1[0].actual_position > g1[1].actual_position);
 }
 
+/* --- snapshots ------------------------------------------------------------ */
+
+/* Registers of the three axes at one sample, with the status bytes. */
+typedef struct sample_regs {
+    pmc_sim_registers g[3];
+} sample_regs;
+
+/* n samples on, recording every register after each. */
+static void record_samples(rig *r, int64_t n, sample_regs *out)
+{
+    for (int64_t k = 0; k < n; k++) {
+        rig_sample(r);
+        for (int ax = 0; ax < 3; ax++)
+            regs_into(r, ax, &out[k].g[ax]);
+    }
+}
+
+/*
+ * A 1 m trapezoid saved in its ramp up, 0.8 s in: from the board's, the
+ * plant's and the glue's state put back (into the same rig, and into a
+ * fresh one whose board keeps its own io to its own plant), the rest of the
+ * move gives the same registers at every sample, breakpoint and trajectory
+ * complete included, and the same cart.
+ */
+static void test_snapshot_mid_move(void **state)
+{
+    (void)state;
+    rig r;
+    rig_init(&r, false);
+    rig_configure(&r, true);
+    const double T = pmc_sample_period(r.board), tpm = ticks_per_m(&r);
+    const int32_t target = (int32_t)lround(1.0 * tpm);
+    pmc_trajectory t = {.mode = PMC_MODE_POSITION, .acceleration = 0.5 * tpm,
+                        .velocity = 0.5 * tpm, .position = target};
+    for (int ax = 0; ax < 2; ax++)
+        assert_int_equal(pmc_load_trajectory(r.board, ax, &t), PMC_OK);
+    assert_int_equal(pmc_set_breakpoint(r.board, 0, target / 2, false), PMC_OK);
+    assert_int_equal(pmc_start(r.board, 3u), PMC_OK);
+    rig_run(&r, 0.5);
+    assert_int_equal(pmc_set_breakpoint(r.board, 1, -target / 4, true), PMC_OK);
+    rig_run(&r, 0.3);
+    const pmc_sim_registers g = regs(&r, 0);
+    assert_int_equal(g.profile_phase, 1);
+    assert_true(g.breakpoint_armed);
+
+    /* The scheduler's part (the glue's encoder history, its counters) is
+       the test's to keep. */
+    pmc_sim_snapshot *bs = pmc_sim_save(r.board);
+    plant_snapshot *ps = plant_save(r.plant);
+    assert_non_null(bs);
+    assert_non_null(ps);
+    const sim_pmc_link link = r.link;
+    const int64_t samples = r.samples, steps = r.steps;
+
+    const int64_t n = (int64_t)(2.5 / T);
+    sample_regs *rec[3];
+    for (int b = 0; b < 3; b++) {
+        rec[b] = calloc((size_t)n, sizeof *rec[b]);
+        assert_non_null(rec[b]);
+    }
+    record_samples(&r, n, rec[0]);
+    plant_robot_state end0;
+    plant_state(r.plant, 0, &end0);
+
+    char err[256] = "";
+    assert_int_equal(pmc_sim_restore(r.board, bs, err, sizeof err), 0);
+    assert_int_equal(plant_restore(r.plant, ps, err, sizeof err), 0);
+    r.link.time = link.time;
+    memcpy(r.link.track, link.track, sizeof r.link.track);
+    r.samples = samples;
+    r.steps = steps;
+    pmc_sim_registers back;
+    regs_into(&r, 0, &back);
+    assert_true(back.samples == g.samples && back.actual_position == g.actual_position);
+    record_samples(&r, n, rec[1]);
+
+    rig r2;
+    rig_init(&r2, false);
+    assert_int_equal(pmc_sim_restore(r2.board, bs, err, sizeof err), 0);
+    assert_int_equal(plant_restore(r2.plant, ps, err, sizeof err), 0);
+    r2.link.time = link.time;
+    memcpy(r2.link.track, link.track, sizeof r2.link.track);
+    r2.samples = samples;
+    r2.steps = steps;
+    record_samples(&r2, n, rec[2]);
+    plant_robot_state end1, end2;
+    plant_state(r.plant, 0, &end1);
+    plant_state(r2.plant, 0, &end2);
+
+    bool bp_rose = false, tc_rose = false;
+    for (int64_t k = 0; k < n; k++) {
+        assert_memory_equal(&rec[0][k], &rec[1][k], sizeof rec[0][k]);
+        assert_memory_equal(&rec[0][k], &rec[2][k], sizeof rec[0][k]);
+        bp_rose |= (rec[0][k].g[1].status & PMC_ST_BREAKPOINT) != 0;
+        tc_rose |= (rec[0][k].g[0].status & PMC_ST_TRAJECTORY_COMPLETE) != 0;
+    }
+    assert_memory_equal(&end0, &end1, sizeof end0);
+    assert_memory_equal(&end0, &end2, sizeof end0);
+    /* The branch held the rest of the move: both events, the cart at 1 m. */
+    assert_true(bp_rose && tc_rose);
+    assert_true(fabs(end0.x - 1.0) < 0.02);
+    free(rec[0]);
+    free(rec[1]);
+    free(rec[2]);
+    pmc_sim_snapshot_free(bs);
+    plant_snapshot_free(ps);
+    rig_free(&r2);
+    rig_free(&r);
+}
+
+/* A snapshot fits a board of the same definition only; refused, the board
+   is left as it was. */
+static void test_snapshot_refused(void **state)
+{
+    (void)state;
+    pmc_sim_def d12 = pmc_sim_default_def(), d8 = d12, two = d12, index = d12;
+    d8.dac_bits = 8;
+    two.axes = 2;
+    index.index_period[2] = 120000;
+    pmc_board *a = pmc_sim_create(&d12, NULL);
+    assert_non_null(a);
+    assert_int_equal(pmc_set_position_error_limit(a, 0, 1234, true), PMC_OK);
+    pmc_sim_sample(a);
+    pmc_sim_snapshot *snap = pmc_sim_save(a);
+    assert_non_null(snap);
+    const pmc_sim_def *others[] = {&d8, &two, &index};
+    char err[256] = "";
+    for (int i = 0; i < 3; i++) {
+        pmc_board *b = pmc_sim_create(others[i], NULL);
+        assert_non_null(b);
+        pmc_sim_registers before, after;
+        memset(&before, 0, sizeof before);
+        memset(&after, 0, sizeof after);
+        assert_int_equal(pmc_sim_read_registers(b, 0, &before), PMC_OK);
+        assert_int_equal(pmc_sim_restore(b, snap, err, sizeof err), -1);
+        print_message("%s\n", err);
+        assert_non_null(strstr(err, "PMC snapshot: of a board of 3 axes, clock 8e+06 Hz, "
+                                    "12-bit DAC, index periods 0 0 0 0, this board has "));
+        assert_int_equal(pmc_sim_read_registers(b, 0, &after), PMC_OK);
+        assert_memory_equal(&before, &after, sizeof before);
+        pmc_sim_destroy(b);
+    }
+    /* The same definition takes it. */
+    pmc_board *b = pmc_sim_create(&d12, NULL);
+    assert_int_equal(pmc_sim_restore(b, snap, err, sizeof err), 0);
+    pmc_sim_registers g;
+    assert_int_equal(pmc_sim_read_registers(b, 0, &g), PMC_OK);
+    assert_true(g.error_limit == 1234 && g.stop_on_error && g.samples == 1);
+    pmc_sim_destroy(b);
+    pmc_sim_destroy(a);
+    pmc_sim_snapshot_free(snap);
+    pmc_sim_snapshot_free(NULL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1101,6 +1256,8 @@ int main(void)
         cmocka_unit_test(test_define_home),
         cmocka_unit_test(test_index_pulse),
         cmocka_unit_test(test_deterministic),
+        cmocka_unit_test(test_snapshot_mid_move),
+        cmocka_unit_test(test_snapshot_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -235,7 +235,8 @@ static void test_views_match_goldens(void **state)
             render_image im = draw(rc, &v, &f, 640, 480);
             golden_path(path, sizeof path, (render_view_kind)k);
             if (regen && tested == 0) {
-                // The encoding of `marie render`, so that its output can be compared byte for byte.
+                /* The encoding of `marie render`, so that its output can be compared
+                   byte for byte. */
                 render_png_def pd = render_png_default_def();
                 assert_int_equal(render_png_write(path, &im, &pd, err, sizeof err), 0);
                 print_message("wrote %s\n", path);
@@ -286,9 +287,10 @@ static void test_moved_obstacle_fails(void **state)
     assert_int_equal(render_diff(&im, &gold, &dd, &r, &d, err, sizeof err), 0);
     assert_true(r.same_size);
     assert_false(r.pass);
-    // The pillar's cap covers about 0.5 m x 0.5 m = 27 x 27 px; its old and new places both change.
+    /* The pillar's cap covers about 0.5 m x 0.5 m = 27 x 27 px; its old and
+       new places both change. */
     assert_true(r.differing > 27 * 27);
-    // Every changed pixel lies in the union of the old and new pillar, x 6..7 m, y 3..3.5 m.
+    /* Every changed pixel lies in the union of the old and new pillar, x 6..7 m, y 3..3.5 m. */
     int x0, y0, x1, y1;
     plan_pixel(6.0, 3.5, &x0, &y0);
     plan_pixel(7.0, 3.0, &x1, &y1);
@@ -351,14 +353,14 @@ static void test_plan_view_pixels(void **state)
     assert_float_equal(py, 240.0 + 0.75 * plan_scale, 1e-9);
     render_image im = draw(rc, &v, &f, 640, 480);
     int x, y;
-    // The pillar is the tallest obstacle (2.5 m): its cap has the full material colour.
+    /* The pillar is the tallest obstacle (2.5 m): its cap has the full material colour. */
     plan_pixel(6.25, 3.25, &x, &y);
     assert_rgb(render_image_pixel(&im, x, y), srgb(0.6), srgb(0.6), srgb(0.58));
-    // The box is 0.4 m high: 55 % + 45 % x 0.4 / 2.5 of its colour.
+    /* The box is 0.4 m high: 55 % + 45 % x 0.4 / 2.5 of its colour. */
     double k = 0.55 + 0.45 * 0.4 / 2.5;
     plan_pixel(2.5, 5.5, &x, &y);
     assert_rgb(render_image_pixel(&im, x, y), srgb(0.55 * k), srgb(0.38 * k), srgb(0.2 * k));
-    // Bare floor between grid lines, the oil region, a grid line, outside the floor.
+    /* Bare floor between grid lines, the oil region, a grid line, outside the floor. */
     plan_pixel(5.5, 6.5, &x, &y);
     assert_rgb(render_image_pixel(&im, x, y), srgb(0.45), srgb(0.45), srgb(0.42));
     plan_pixel(5.5, 1.2, &x, &y);
@@ -378,7 +380,7 @@ static void test_chase_projection(void **state)
     render_view v = render_default_view(&world, RENDER_VIEW_CHASE);
     render_frame f = frame();
     double px, py;
-    // cart1 at (3, 2) facing east; eye 3 m behind, 2 m up; aim 1.5 m ahead on the floor.
+    /* cart1 at (3, 2) facing east; eye 3 m behind, 2 m up; aim 1.5 m ahead on the floor. */
     assert_true(render_project(rc, &v, &f, (double[3]){4.5, 2.0, 0.0}, &px, &py));
     assert_float_equal(px, 320.0, 1e-9);
     assert_float_equal(py, 240.0, 1e-9);
@@ -386,9 +388,9 @@ static void test_chase_projection(void **state)
     double below = atan(2.0 / 3.0) - atan(2.0 / 4.5);
     assert_float_equal(px, 320.0, 1e-9);
     assert_float_equal(py, 240.0 + 240.0 * tan(below) / tan(25.0 * M_PI / 180.0), 1e-9);
-    // Behind the eye: not in the image.
+    /* Behind the eye: not in the image. */
     assert_false(render_project(rc, &v, &f, (double[3]){-1.0, 2.0, 2.0}, &px, &py));
-    // A fixed camera looking from above the origin at the floor centre.
+    /* A fixed camera looking from above the origin at the floor centre. */
     render_view fx = render_default_view(&world, RENDER_VIEW_FIXED);
     memcpy(fx.eye, (double[3]){0.0, 0.0, 10.0}, sizeof fx.eye);
     memcpy(fx.target, (double[3]){5.0, 4.0, 0.0}, sizeof fx.target);
@@ -459,7 +461,8 @@ static void test_wheels_follow_state(void **state)
     render_image steered = draw(rc, &v, &f, 640, 480);
     int box[4], x, y;
     assert_true(changed_box(&rest, &steered, box));
-    // Front axle at x = 3 + 0.65 m; the wheels reach at most 0.03 + 0.075 + 0.02 m from their kingpins.
+    /* Front axle at x = 3 + 0.65 m; the wheels reach at most 0.03 + 0.075 +
+       0.02 m from their kingpins. */
     double reach = 0.03 + 0.075 + 0.02;
     plan_pixel(3.65 - reach, 2.0 + 0.22 + reach, &x, &y);
     assert_true(box[0] >= x - 1 && box[1] >= y - 1);
@@ -469,7 +472,7 @@ static void test_wheels_follow_state(void **state)
     states[0].wheel_angle[RENDER_WHEEL_RL] = M_PI / 8.0;
     render_image spun = draw(rc, &v, &f, 640, 480);
     assert_true(changed_box(&rest, &spun, box));
-    // The rear left wheel: radius 0.1 m, width 0.04 m, centred 0.25 m left of the rear axle.
+    /* The rear left wheel: radius 0.1 m, width 0.04 m, centred 0.25 m left of the rear axle. */
     plan_pixel(3.0 - 0.1, 2.25 + 0.02, &x, &y);
     assert_true(box[0] >= x - 1 && box[1] >= y - 1);
     plan_pixel(3.0 + 0.1, 2.25 - 0.02, &x, &y);
@@ -488,13 +491,13 @@ static void test_sensor_marks(void **state)
     const sensors_reading *laser = sensors_get(sens, 0, 0), *bump = sensors_get(sens, 1, 5);
     assert_non_null(laser);
     assert_non_null(bump);
-    // cart1's laser, 0.75 m ahead of the axle at x = 3, sees the east wall face x = 9.8;
-    // beam 44 of 91 over 180 degrees points 2 degrees right of ahead.
+    /* cart1's laser, 0.75 m ahead of the axle at x = 3, sees the east wall face x = 9.8;
+       beam 44 of 91 over 180 degrees points 2 degrees right of ahead. */
     assert_int_equal(laser->nbeams, 91);
     double a = -2.0 * M_PI / 180.0;
     assert_float_equal(laser->angles[44], a, 1e-12);
     assert_float_equal(laser->ranges[44], (9.8 - 3.75) / cos(a), 1e-6);
-    // cart2's left whisker (margin 0.05 m) reaches the box, 0.03 m from its left side.
+    /* cart2's left whisker (margin 0.05 m) reaches the box, 0.03 m from its left side. */
     assert_true(bump->contact);
     render_context *rc = context(&world, first_backend(), 640, 480);
     render_view v = render_default_view(&world, RENDER_VIEW_TOP);
@@ -504,7 +507,7 @@ static void test_sensor_marks(void **state)
     int x, y;
     plan_pixel(9.8, 2.0 + (9.8 - 3.75) * tan(a), &x, &y);
     assert_rgb(render_image_pixel(&im, x, y), 255, 30, 30);
-    // The whisker line: cart2's left side (y = 4.7 + 0.3) pushed out 0.05 m, between x 2 and 3.
+    /* The whisker line: cart2's left side (y = 4.7 + 0.3) pushed out 0.05 m, between x 2 and 3. */
     plan_pixel(2.6, 5.05, &x, &y);
     assert_rgb(render_image_pixel(&im, x, y), 255, 30, 30);
     render_image_free(&im);
@@ -525,7 +528,7 @@ static void test_overlay_exception(void **state)
     states[0].exception = NULL;
     int box[4];
     assert_true(changed_box(&plain, &warned, box));
-    // Two lines of 12 px text (480 / 40) at 1.3 line spacing, from 4 px down, plus padding.
+    /* Two lines of 12 px text (480 / 40) at 1.3 line spacing, from 4 px down, plus padding. */
     assert_true(box[3] < 4 + 6 + 2 * 16 + 6);
     bool orange = false;
     for (int y = box[1]; y <= box[3]; y++)
@@ -623,7 +626,7 @@ static void test_png_round_trip(void **state)
         assert_int_equal(back.width, 97);
         assert_int_equal(back.height, 31);
         for (int k = 0; k < 97 * 31; k++) {
-            // RGB files come back opaque; RGBA files keep their alpha.
+            /* RGB files come back opaque; RGBA files keep their alpha. */
             uint32_t want = defs[i].alpha ? im.px[k] : (im.px[k] | 0xff000000u);
             assert_int_equal(back.px[k], want);
         }
@@ -695,7 +698,7 @@ static void test_png_frame_encoder(void **state)
                 char what[96];
                 snprintf(what, sizeof what, "%dx%d, pattern %d, %s", w, h, kind, alpha ? "RGBA" : "RGB");
                 assert_round_trip(&im, &d, what);
-                // The same pixels give the same bytes.
+                /* The same pixels give the same bytes. */
                 unsigned char *a, *b;
                 size_t na, nb;
                 assert_int_equal(render_png_encode(&im, &d, &a, &na, err, sizeof err), 0);
@@ -703,7 +706,7 @@ static void test_png_frame_encoder(void **state)
                 assert_int_equal(na, nb);
                 assert_memory_equal(a, b, na);
                 if (kind == 1) {
-                    // Noise goes into stored blocks: its raw size, 5 bytes a block, the chunks.
+                    /* Noise goes into stored blocks: its raw size, 5 bytes a block, the chunks. */
                     size_t raw = (size_t)(alpha ? 4 : 3) * w * h + h;
                     assert_true(na < raw + 5 * (raw / 16000 + 2) + 100);
                 }
@@ -809,10 +812,10 @@ static void test_diff_numbers(void **state)
     assert_int_equal(r.differing, 2);
     assert_int_equal(r.max_diff, 40);
     assert_float_equal(r.fraction, 0.01, 1e-12);
-    // MSE over 3 x 200 channel values: (25 + 1600 + 4) / 600.
+    /* MSE over 3 x 200 channel values: (25 + 1600 + 4) / 600. */
     assert_float_equal(r.psnr, 10.0 * log10(255.0 * 255.0 * 600.0 / 1629.0), 1e-9);
     assert_false(r.pass);
-    // Red beyond the tolerance (brighter for larger), yellow within it, dim grey elsewhere.
+    /* Red beyond the tolerance (brighter for larger), yellow within it, dim grey elsewhere. */
     assert_int_equal(render_image_pixel(&d, 17, 0), 0xff000000u | (uint32_t)(128 + 20) << 16);
     assert_int_equal(render_image_pixel(&d, 5, 0), 0xff000000u | (uint32_t)(128 + 2) << 16);
     assert_int_equal(render_image_pixel(&d, 3, 6), 0xffc0c000u);
@@ -876,7 +879,7 @@ static void test_sequence(void **state)
     assert_int_equal(render_sequence_submit(seq, &im[0], path, err, sizeof err), 0);
     assert_int_equal(render_sequence_flush(seq, err, sizeof err), -1);
     assert_non_null(strstr(err, "cannot create"));
-    // The error is reported once; the writer carries on.
+    /* The error is reported once; the writer carries on. */
     assert_int_equal(render_sequence_flush(seq, err, sizeof err), 0);
     for (int i = 0; i < 5; i++)
         render_image_free(&im[i]);
@@ -893,7 +896,7 @@ static void test_sequence_draw(void **state)
 {
     (void)state;
     char err[512], path[256], ref[256];
-    // The references come from a context of their own: rc is the sequence's while it draws.
+    /* The references come from a context of their own: rc is the sequence's while it draws. */
     render_context *rc = context(&world, first_backend(), 160, 120);
     render_context *rc_ref = context(&world, first_backend(), 160, 120);
     render_sequence_def sd = render_sequence_default_def();
@@ -905,7 +908,7 @@ static void test_sequence_draw(void **state)
     render_image im[6];
     render_png_def pd = render_png_default_def();
     for (int i = 0; i < 6; i++) {
-        // Every view, and an image submitted between drawn frames.
+        /* Every view, and an image submitted between drawn frames. */
         render_view v = render_default_view(&world, (render_view_kind)(i % RENDER_VIEWS));
         states[0].x = saved.x + 0.3 * i;
         f.t = 0.1 * i;
@@ -915,7 +918,7 @@ static void test_sequence_draw(void **state)
             assert_int_equal(render_sequence_submit(seq, &im[i], path, err, sizeof err), 0);
         else if (render_sequence_draw(seq, rc, &v, &f, path, err, sizeof err))
             fail_msg("render_sequence_draw: %s", err);
-        // What the frame pointed to may change at once.
+        /* What the frame pointed to may change at once. */
         states[0].x = -100.0;
         f.t = -1.0;
     }
@@ -929,7 +932,7 @@ static void test_sequence_draw(void **state)
             fail_msg("frame %d through the sequence differs from render_draw's", i);
         render_image_free(&im[i]);
     }
-    // While it draws, the sequence has the context; after a flush it is back.
+    /* While it draws, the sequence has the context; after a flush it is back. */
     render_view v = render_default_view(&world, RENDER_VIEW_CHASE);
     render_image again = draw(rc, &v, &f, 160, 120), tmp;
     snprintf(path, sizeof path, "%s/drawn_busy.png", tmpdir);
@@ -941,7 +944,7 @@ static void test_sequence_draw(void **state)
     assert_int_equal(render_sequence_flush(seq, err, sizeof err), 0);
     snprintf(path, sizeof path, "%s/drawn_again.png", tmpdir);
     assert_int_equal(render_sequence_draw(seq, rc, &v, &f, path, err, sizeof err), 0);
-    // A frame that cannot be written reports on the next call.
+    /* A frame that cannot be written reports on the next call. */
     snprintf(path, sizeof path, "%s/no_such_dir/frame.png", tmpdir);
     assert_int_equal(render_sequence_draw(seq, rc, &v, &f, path, err, sizeof err), 0);
     assert_int_equal(render_sequence_flush(seq, err, sizeof err), -1);
@@ -951,18 +954,18 @@ static void test_sequence_draw(void **state)
     assert_int_equal(render_png_read(path, &back, err, sizeof err), 0);
     assert_memory_equal(back.px, again.px, 160 * 120 * 4);
     render_image_free(&back);
-    // A bad frame is refused at once.
+    /* A bad frame is refused at once. */
     render_frame bad = f;
     bad.t = NAN;
     assert_int_equal(render_sequence_draw(seq, rc, &v, &bad, path, err, sizeof err), -1);
     assert_non_null(strstr(err, "not finite"));
-    // About 32 MiB of frames in flight, 3 to 8.
+    /* About 32 MiB of frames in flight, 3 to 8. */
     assert_int_equal(render_sequence_queue_for(640, 480), 8);
     assert_int_equal(render_sequence_queue_for(1280, 720), 8);
     assert_int_equal(render_sequence_queue_for(1920, 1080), 4);
     assert_int_equal(render_sequence_queue_for(4096, 2160), 3);
     assert_int_equal(render_sequence_queue_for(8192, 8192), 3);
-    // Destroying with frames still queued writes them.
+    /* Destroying with frames still queued writes them. */
     snprintf(path, sizeof path, "%s/drawn_last.png", tmpdir);
     assert_int_equal(render_sequence_draw(seq, rc, &v, &f, path, err, sizeof err), 0);
     render_sequence_destroy(seq);
@@ -1013,7 +1016,7 @@ static void test_diff_command(void **state)
     assert_int_equal(run(args, out, sizeof out), 1);
     assert_non_null(strstr(out, "differing pixels: 2 of 3072"));
     assert_non_null(strstr(out, "largest channel difference: 40"));
-    // PSNR over R, G, B: MSE = (40^2 + 3^2) / (3 x 3072).
+    /* PSNR over R, G, B: MSE = (40^2 + 3^2) / (3 x 3072). */
     char want[64];
     snprintf(want, sizeof want, "PSNR: %.2f dB", 10.0 * log10(255.0 * 255.0 * 9216.0 / 1609.0));
     assert_non_null(strstr(out, want));
@@ -1082,7 +1085,7 @@ static void test_render_command(void **state)
     assert_int_equal(run(args, out, sizeof out), 0);
     if (!regen)
         assert_true(same_file(o, gold));
-    // An existing file is kept unless --force.
+    /* An existing file is kept unless --force. */
     assert_int_equal(run(args, out, sizeof out), 2);
     assert_non_null(strstr(out, "--force"));
     const char *threads[] = {"1", "3"};

@@ -454,6 +454,37 @@ static void test_refuses_non_empty_out(void **state)
     free(kept);
 }
 
+/* `marie render --place` refuses the places `marie sense --place` refuses,
+   in the same words: a cart inside an obstacle, a cart off the floor. */
+static void test_place_refused(void **state)
+{
+    (void)state;
+    char dir[4096], png[4200], err[4096], sense_err[4096];
+    out_dir(dir, sizeof dir, "place");
+    assert_int_equal(mkdir(dir, 0777), 0);
+    snprintf(png, sizeof png, "%s/render.png", dir);
+    static const char *const places[] = {"cart=8.1,0,0", "cart=19.9,0,0"};
+    static const char *const what[] = {"is inside obstacle 'east_wall'",
+                                       "reaches outside the floor"};
+    for (int i = 0; i < 2; i++) {
+        assert_int_equal(run_marie(err, sizeof err, "render", FIX "run_world.yaml", "--place",
+                                   places[i], "--force", "--out", png, NULL),
+                         2);
+        assert_non_null(strstr(err, "marie render: robot 'cart'"));
+        assert_non_null(strstr(err, what[i]));
+        assert_int_equal(access(png, F_OK), -1);
+        assert_int_equal(run_marie(sense_err, sizeof sense_err, "sense", FIX "run_world.yaml",
+                                   "--place", places[i], NULL),
+                         2);
+        assert_string_equal(strstr(err, ": robot"), strstr(sense_err, ": robot"));
+    }
+    /* On free floor the same cart renders. */
+    assert_int_equal(run_marie(err, sizeof err, "render", FIX "run_world.yaml", "--place",
+                               "cart=4,0,0", "--force", "--out", png, NULL),
+                     0);
+    assert_true(is_png(png));
+}
+
 static void test_interrupted_run(void **state)
 {
     (void)state;
@@ -545,6 +576,7 @@ int main(void)
         cmocka_unit_test(test_format_fixed),
         cmocka_unit_test(test_bad_scenarios),
         cmocka_unit_test(test_refuses_non_empty_out),
+        cmocka_unit_test(test_place_refused),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_bumper_reaction),
         cmocka_unit_test(test_circle_then_straight),

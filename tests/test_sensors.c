@@ -2,7 +2,9 @@
  * test_sensors.c - ASSIM through its public API, with the real Embree scene:
  * every expected number comes from the geometry of the test world, worked
  * out by hand in the comments (ranges of a wall, a table, a second robot,
- * grid lines and transponders), plus `marie sense` on worlds/hall.yaml.
+ * grid lines and transponders), sensors mounted, switched and unmounted at
+ * run time, copies and snapshots of readings, plus `marie sense` on
+ * worlds/hall.yaml.
  */
 #include <math.h>
 #include <setjmp.h>
@@ -883,6 +885,698 @@ static void test_sonar_groups(void **state)
     assert_false(ba);
 }
 
+/* --- mounting at run time ---------------------------------------------------- */
+
+/*
+ * A wall whose face is at x = 2 m (2..2.5 x -5..5 m, 0..2 m high) and one
+ * cart at the origin heading +x with a front bumper (sensor 0, 100 Hz),
+ * which touches nothing: its front is at x = 0.8 m.
+ */
+static rig mount_rig_with(world_zone zone, bool ray)
+{
+    world_db *w = world_new();
+    add_material(w, "floor", 0.4);
+    int concrete = add_material(w, "concrete", 0.6);
+    add_box(w, "wall", 2.0, -5.0, 2.5, 5.0, 0.0, 2.0, concrete);
+    int t = add_type(w, "cart");
+    add_sensor(w, t, WORLD_SENSOR_COLLISION, "bumper", 0, 0, 0, 0)->u.collision.zone = zone;
+    if (ray) /* sensor 1 of the type: an ideal ray at (0.5, 0, 0.3) */
+        add_sensor(w, t, WORLD_SENSOR_IDEAL, "ray", 0.5, 0.0, 0.3, 0.0);
+    add_robot(w, "a", t, 0.0, 0.0, 0.0);
+    return rig_start(w, 1);
+}
+
+static rig mount_rig(void)
+{
+    return mount_rig_with(WORLD_ZONE_FRONT, false);
+}
+
+/* An ideal range sensor called name at (x, y, 0.3) looking along +x, rate Hz. */
+static world_sensor_def ideal_def(const char *name, double x, double y, double rate)
+{
+    world_sensor_def d;
+    world_sensor_default(&d, WORLD_SENSOR_IDEAL);
+    snprintf(d.name, sizeof d.name, "%s", name);
+    d.x = x;
+    d.y = y;
+    d.z = 0.3;
+    d.rate = rate;
+    return d;
+}
+
+/*
+ * An ideal sensor mounted at (0.5, 0) of the cart facing the wall at
+ * x = 2 reads 2 - 0.5 = 1.5 m. Mounted after the step at t = 0, its first
+ * instant at 10 Hz is 0.1 s; unmounted, it no longer samples, its slot
+ * stays and the sensors after it keep their indices.
+ */
+static void test_mount_ideal(void **state)
+{
+    (void)state;
+    rig r = mount_rig();
+    char err[512];
+    assert_int_equal(sensors_count(r.ss, 0), 1);
+    assert_int_equal(sensors_step(r.ss, 0.0), 1);
+    world_sensor_def d = ideal_def("ray", 0.5, 0.0, 10.0);
+    assert_int_equal(sensors_mount(r.ss, 0, &d, err, sizeof err), 1);
+    d.x = 99.0; /* the def was copied */
+    assert_int_equal(sensors_count(r.ss, 0), 2);
+    const world_sensor_def *in = sensors_def(r.ss, 0, 1);
+    assert_non_null(in);
+    assert_string_equal(in->name, "ray");
+    assert_float_equal(in->x, 0.5, 0.0);
+    assert_int_equal(sensors_find(r.ss, 0, "ray"), 1);
+    assert_int_equal(sensors_find(r.ss, 0, "bumper"), 0);
+    assert_int_equal(sensors_find(r.ss, 0, "nothing"), -1);
+    const sensors_reading *ray = sensors_get(r.ss, 0, 1);
+    assert_non_null(ray);
+    assert_int_equal(ray->kind, WORLD_SENSOR_IDEAL);
+    assert_int_equal(ray->sensor, 1);
+    assert_true(ray->t < 0.0);
+    /* The bumper alone at 0.01 .. 0.09 s, both at 0.1 s. */
+    for (int i = 1; i < 10; i++)
+        assert_int_equal(sensors_step(r.ss, 0.01 * i), 1);
+    assert_true(ray->t < 0.0);
+    assert_float_equal(sensors_next_time(r.ss), 0.1, 1e-12);
+    assert_int_equal(sensors_step(r.ss, 0.1), 2);
+    assert_float_equal(ray->t, 0.1, 0.0);
+    assert_float_equal(ray->range, 1.5, 1e-12);
+    assert_float_equal(ray->mount[0], 0.5, 0.0);
+
+    /* A second one 0.2 m to the left at 20 Hz: first at 0.15 s, also 1.5 m. */
+    world_sensor_def d2 = ideal_def("ray2", 0.5, 0.2, 20.0);
+    assert_int_equal(sensors_mount(r.ss, 0, &d2, err, sizeof err), 2);
+    assert_float_equal(sensors_next_time(r.ss), 0.11, 1e-12);
+    for (int i = 11; i < 15; i++)
+        assert_int_equal(sensors_step(r.ss, 0.01 * i), 1);
+    assert_int_equal(sensors_step(r.ss, 0.15), 2);
+    const sensors_reading *ray2 = sensors_get(r.ss, 0, 2);
+    assert_float_equal(ray2->t, 0.15, 0.0);
+    assert_float_equal(ray2->range, 1.5, 1e-12);
+
+    /* A copy of the first one's reading outlives it. */
+    sensors_reading copy = {0};
+    assert_int_equal(sensors_reading_copy(&copy, ray), 0);
+    assert_int_equal(sensors_unmount(r.ss, 0, 1), 0);
+    assert_int_equal(sensors_unmount(r.ss, 0, 1), -1);
+    assert_null(sensors_get(r.ss, 0, 1));
+    assert_null(sensors_def(r.ss, 0, 1));
+    assert_int_equal(sensors_find(r.ss, 0, "ray"), -1);
+    assert_int_equal(sensors_count(r.ss, 0), 3);
+    assert_ptr_equal(sensors_get(r.ss, 0, 2), ray2);
+    assert_int_equal(ray2->sensor, 2);
+    char buf[1024];
+    assert_true(sensors_reading_json(r.ss, &copy, false, buf, sizeof buf) > 0);
+    assert_non_null(strstr(buf, "\"sensor\":\"ray\""));
+    assert_non_null(strstr(buf, "\"range\":1.5"));
+    sensors_reading_free(&copy);
+    /* At 0.2 s the bumper and ray2 sample; the unmounted ray would have too. */
+    for (int i = 16; i < 20; i++)
+        assert_int_equal(sensors_step(r.ss, 0.01 * i), 1);
+    assert_int_equal(sensors_step(r.ss, 0.2), 2);
+    /* Its name is free again, in a new slot. */
+    assert_int_equal(sensors_mount(r.ss, 0, &(world_sensor_def){0}, err, sizeof err), -1);
+    d = ideal_def("ray", 0.5, 0.0, 10.0);
+    assert_int_equal(sensors_mount(r.ss, 0, &d, err, sizeof err), 3);
+    assert_int_equal(sensors_find(r.ss, 0, "ray"), 3);
+    assert_int_equal(sensors_step(r.ss, 0.3), 3);
+    assert_float_equal(sensors_get(r.ss, 0, 3)->range, 1.5, 1e-12);
+    rig_end(&r);
+}
+
+/*
+ * A sensor switched off keeps its latest reading and its time stamp, in
+ * steps and in sensors_sample_all(); switched on at 0.25 s, its next
+ * instant at 10 Hz is 0.3 s.
+ */
+static void test_mount_enable(void **state)
+{
+    (void)state;
+    rig r = mount_rig();
+    char err[512];
+    world_sensor_def d = ideal_def("ray", 0.5, 0.0, 10.0);
+    /* Before any step: from its first instant, t = 0. */
+    assert_int_equal(sensors_mount(r.ss, 0, &d, err, sizeof err), 1);
+    assert_float_equal(sensors_next_time(r.ss), 0.0, 0.0);
+    assert_int_equal(sensors_step(r.ss, 0.0), 2);
+    const sensors_reading *ray = sensors_get(r.ss, 0, 1);
+    assert_float_equal(ray->t, 0.0, 0.0);
+    assert_int_equal(sensors_enable(r.ss, 0, 1, false), 0);
+    assert_int_equal(sensors_enable(r.ss, 0, 1, false), 0);
+    assert_int_equal(sensors_step(r.ss, 0.1), 1);
+    assert_int_equal(sensors_step(r.ss, 0.2), 1);
+    sensors_sample_all(r.ss, 0.22);
+    assert_float_equal(ray->t, 0.0, 0.0);
+    assert_float_equal(ray->range, 1.5, 1e-12);
+    assert_float_equal(sensors_get(r.ss, 0, 0)->t, 0.22, 0.0);
+    assert_non_null(sensors_def(r.ss, 0, 1)); /* off is still mounted */
+    assert_int_equal(sensors_set_time(r.ss, NAN), -1);
+    assert_int_equal(sensors_set_time(r.ss, 0.25), 0);
+    assert_int_equal(sensors_enable(r.ss, 0, 1, true), 0);
+    assert_int_equal(sensors_step(r.ss, 0.29), 1);
+    assert_float_equal(ray->t, 0.0, 0.0);
+    assert_int_equal(sensors_step(r.ss, 0.3), 2);
+    assert_float_equal(ray->t, 0.3, 0.0);
+    /* No such sensor, or an unmounted one. */
+    assert_int_equal(sensors_enable(r.ss, 0, 2, true), -1);
+    assert_int_equal(sensors_enable(r.ss, 0, -1, true), -1);
+    assert_int_equal(sensors_enable(r.ss, 1, 0, true), -1);
+    assert_int_equal(sensors_unmount(r.ss, 0, 1), 0);
+    assert_int_equal(sensors_enable(r.ss, 0, 1, true), -1);
+    rig_end(&r);
+}
+
+/* A bad def, a bad robot or sensor index: refused with a message naming
+   the field and its range; nothing is mounted. */
+static void test_mount_refused(void **state)
+{
+    (void)state;
+    rig r = mount_rig();
+    char err[512];
+    world_sensor_def ok = ideal_def("ray", 0.5, 0.0, 10.0), d;
+    assert_int_equal(sensors_mount(r.ss, -1, &ok, err, sizeof err), -1);
+    assert_non_null(strstr(err, "robot -1"));
+    assert_non_null(strstr(err, "0..0"));
+    assert_int_equal(sensors_mount(r.ss, 1, &ok, err, sizeof err), -1);
+    assert_non_null(strstr(err, "robot 1"));
+    assert_int_equal(sensors_mount(r.ss, 0, NULL, err, sizeof err), -1);
+    assert_non_null(strstr(err, "no sensor definition"));
+
+    /* One field at a time, each on a good def of its kind. */
+#define REFUSED(kind, stmt, field, range)                                                   \
+    do {                                                                                   \
+        world_sensor_default(&d, kind);                                                    \
+        snprintf(d.name, sizeof d.name, "new");                                            \
+        stmt;                                                                              \
+        err[0] = '\0';                                                                     \
+        assert_int_equal(sensors_mount(r.ss, 0, &d, err, sizeof err), -1);                 \
+        if (!strstr(err, field) || !strstr(err, range))                                    \
+            fail_msg("'%s' does not name %s and %s", err, field, range);                   \
+        assert_int_equal(sensors_count(r.ss, 0), 1);                                       \
+    } while (0)
+    REFUSED(WORLD_SENSOR_IDEAL, d.x = NAN, "x must be a finite", "nan");
+    REFUSED(WORLD_SENSOR_IDEAL, d.yaw = INFINITY, "yaw", "finite");
+    REFUSED(WORLD_SENSOR_IDEAL, d.z = -0.1, "z must be", "0 m or more");
+    REFUSED(WORLD_SENSOR_IDEAL, d.pitch = 2.0, "pitch", "-pi/2 and pi/2");
+    REFUSED(WORLD_SENSOR_IDEAL, d.rate = 0.0, "rate", "above 0");
+    REFUSED(WORLD_SENSOR_IDEAL, d.rate = NAN, "rate", "above 0");
+    REFUSED(WORLD_SENSOR_IDEAL, d.u.laser.max_range = 0.0, "max_range", "above min_range");
+    REFUSED(WORLD_SENSOR_IDEAL, d.u.laser.min_range = -1.0, "min_range", "0 or more");
+    REFUSED(WORLD_SENSOR_LASER, d.u.laser.beams = 0, "beams", "between 1 and 100000");
+    REFUSED(WORLD_SENSOR_LASER, d.u.laser.fov = 7.0, "fov", "0 and 2 pi");
+    REFUSED(WORLD_SENSOR_LASER, d.u.laser.range_noise = NAN, "range_noise", "0 or more");
+    REFUSED(WORLD_SENSOR_SONAR, d.u.sonar.radius = NAN, "radius", "positive");
+    REFUSED(WORLD_SENSOR_SONAR, d.u.sonar.group = 1001, "group", "between 0 and 1000");
+    REFUSED(WORLD_SENSOR_SONAR, d.u.sonar.humidity = 2.0, "humidity", "between 0 and 1");
+    REFUSED(WORLD_SENSOR_COLLISION, d.u.collision.zone = (world_zone)7, "zone", "0..3");
+    REFUSED(WORLD_SENSOR_COLLISION, d.u.collision.margin = -1.0, "margin", "0 or more");
+    REFUSED(WORLD_SENSOR_GRIDLINE, d.u.gridline.width = 0.0, "width", "above 0");
+    REFUSED(WORLD_SENSOR_TRANSPONDER, d.u.transponder.radius = INFINITY, "radius", "above 0");
+    REFUSED(WORLD_SENSOR_IDEAL, d.kind = (world_sensor_kind)99, "kind", "0..5");
+    REFUSED(WORLD_SENSOR_IDEAL, snprintf(d.name, sizeof d.name, "bumper"), "bumper",
+            "already used by sensor 0");
+    REFUSED(WORLD_SENSOR_IDEAL, d.name[0] = '\0', "name", "1 to 63 characters");
+#undef REFUSED
+    /* Indices out of range. */
+    assert_null(sensors_get(r.ss, 0, 1));
+    assert_null(sensors_get(r.ss, 0, -1));
+    assert_null(sensors_get(r.ss, 1, 0));
+    assert_null(sensors_def(r.ss, 0, 1));
+    assert_int_equal(sensors_count(r.ss, 1), -1);
+    assert_int_equal(sensors_count(r.ss, -1), -1);
+    assert_int_equal(sensors_find(r.ss, 0, NULL), -1);
+    assert_int_equal(sensors_find(r.ss, 3, "bumper"), -1);
+    assert_int_equal(sensors_unmount(r.ss, 0, 1), -1);
+    assert_int_equal(sensors_unmount(r.ss, -1, 0), -1);
+    char buf[256];
+    assert_int_equal(sensors_reading_json(r.ss, NULL, false, buf, sizeof buf), -1);
+    sensors_reading stray = *sensors_get(r.ss, 0, 0);
+    stray.sensor = 5;
+    assert_int_equal(sensors_reading_json(r.ss, &stray, false, buf, sizeof buf), -1);
+    /* The good one still goes on. */
+    assert_int_equal(sensors_mount(r.ss, 0, &ok, err, sizeof err), 1);
+    rig_end(&r);
+}
+
+/*
+ * Cart a's front sonar (group 0, 10 Hz) and one mounted on cart b, 3 m
+ * apart and facing each other (as in sonar_pair). Mounted in a's group, it
+ * fires with a's at the same instant, at once (before any step) or after a
+ * step (the next instant of both, 0.1 s) and each hears the other; mounted
+ * in group 1, the two groups fire half a period apart and neither does.
+ */
+static void mounted_sonar_pair(int group_b, bool late, bool *a_hears_b, bool *b_hears_a)
+{
+    world_db *w = world_new();
+    add_material(w, "floor", 0.4);
+    int ta = add_type(w, "cart_a"), tb = add_type(w, "cart_b");
+    add_sensor(w, ta, WORLD_SENSOR_SONAR, "sonar", 0.8, 0.0, 0.3, 0.0);
+    add_robot(w, "a", ta, 0.0, 0.0, 0.0);
+    add_robot(w, "b", tb, 4.6, 0.0, 180 * DEG);
+    rig r = rig_start(w, 5);
+    char err[512];
+    const sensors_reading *ra = sensors_get(r.ss, 0, 0);
+    if (late) {
+        assert_int_equal(sensors_step(r.ss, 0.0), 1);
+        for (int i = 0; i < ra->nechoes; i++)
+            assert_int_not_equal(ra->echoes[i].tx_robot, 1);
+    }
+    double ta0 = ra->t;
+    world_sensor_def d;
+    world_sensor_default(&d, WORLD_SENSOR_SONAR);
+    snprintf(d.name, sizeof d.name, "sonar_b");
+    d.x = 0.8;
+    d.z = 0.3;
+    d.u.sonar.group = group_b;
+    assert_int_equal(sensors_mount(r.ss, 1, &d, err, sizeof err), 0);
+    const sensors_reading *rb = sensors_get(r.ss, 1, 0);
+    assert_true(rb->t < 0.0);
+    /* Together: one step fires both; apart: two steps, one each. */
+    for (int steps = 0; !(rb->t >= 0.0 && ra->t > ta0); steps++) {
+        assert_true(steps < 2);
+        double t = sensors_next_time(r.ss);
+        if (group_b == 0)
+            assert_float_equal(t, late ? 0.1 : 0.0, 1e-12);
+        assert_int_equal(sensors_step(r.ss, t), group_b == 0 ? 2 : 1);
+    }
+    *a_hears_b = *b_hears_a = false;
+    for (int i = 0; i < ra->nechoes; i++)
+        *a_hears_b |= ra->echoes[i].tx_robot == 1 && ra->echoes[i].transmitter == 0;
+    for (int i = 0; i < rb->nechoes; i++)
+        *b_hears_a |= rb->echoes[i].tx_robot == 0 && rb->echoes[i].transmitter == 0;
+    if (*a_hears_b) {
+        /* The mounted transmitter is named in a's echo train. */
+        char buf[16384];
+        assert_true(sensors_reading_json(r.ss, ra, true, buf, sizeof buf) > 0);
+        assert_non_null(strstr(buf, "\"tx_robot\":\"b\",\"transmitter\":\"sonar_b\""));
+    }
+    rig_end(&r);
+}
+
+static void test_mount_sonar_group(void **state)
+{
+    (void)state;
+    bool ab, ba;
+    mounted_sonar_pair(0, false, &ab, &ba);
+    assert_true(ab);
+    assert_true(ba);
+    mounted_sonar_pair(0, true, &ab, &ba);
+    assert_true(ab);
+    assert_true(ba);
+    mounted_sonar_pair(1, true, &ab, &ba);
+    assert_false(ab);
+    assert_false(ba);
+
+    /*
+     * Groups 0 and 1 at 10 Hz fire at 0 and 0.05 s. A sonar of group 2
+     * mounted after the step at t = 0 makes three groups: from then on
+     * group g fires at (k + g / 3) / 10 s: group 1 at 1/30 s, the new one
+     * at 2/30 s, group 0 at 0.1 s.
+     */
+    world_db *w = world_new();
+    add_material(w, "floor", 0.4);
+    int t = add_type(w, "cart");
+    add_sensor(w, t, WORLD_SENSOR_SONAR, "s0", 0.8, 0.0, 0.3, 0.0);
+    add_sensor(w, t, WORLD_SENSOR_SONAR, "s1", 0.8, 0.0, 0.3, 90 * DEG)->u.sonar.group = 1;
+    add_robot(w, "a", t, 0.0, 0.0, 0.0);
+    rig r = rig_start(w, 5);
+    assert_int_equal(sensors_step(r.ss, 0.0), 1);
+    assert_float_equal(sensors_next_time(r.ss), 0.05, 1e-12);
+    world_sensor_def d;
+    world_sensor_default(&d, WORLD_SENSOR_SONAR);
+    snprintf(d.name, sizeof d.name, "s2");
+    d.u.sonar.group = 2;
+    char err[512];
+    assert_int_equal(sensors_mount(r.ss, 0, &d, err, sizeof err), 2);
+    const double expect[3] = {1.0 / 30.0, 2.0 / 30.0, 0.1};
+    const int who[3] = {1, 2, 0};
+    for (int i = 0; i < 3; i++) {
+        double at = sensors_next_time(r.ss);
+        assert_float_equal(at, expect[i], 1e-12);
+        assert_int_equal(sensors_step(r.ss, at), 1);
+        assert_float_equal(sensors_get(r.ss, 0, who[i])->t, at, 0.0);
+    }
+    rig_end(&r);
+}
+
+/* --- copies and snapshots ----------------------------------------------------- */
+
+/*
+ * A copy owns its arrays, keeps the values of its time while the sensor
+ * samples on, writes the same JSON as the original, and reuses its arrays
+ * for the next copy.
+ */
+static void test_reading_copy(void **state)
+{
+    (void)state;
+    world_db *w = world_new();
+    add_material(w, "floor", 0.4);
+    int concrete = add_material(w, "concrete", 0.6);
+    add_box(w, "wall", 2.0, -5.0, 2.5, 5.0, 0.0, 2.0, concrete);
+    int t = add_type(w, "cart");
+    add_laser(w, t, "laser", 0.3, 90 * DEG, 5, 0.01);
+    add_sensor(w, t, WORLD_SENSOR_SONAR, "sonar", 0.8, 0.0, 0.3, 0.0);
+    add_robot(w, "a", t, 0.0, 0.0, 0.0);
+    rig r = rig_start(w, 3);
+    sensors_sample_all(r.ss, 0.1);
+    const sensors_reading *laser = sensors_get(r.ss, 0, 0), *sonar = sensors_get(r.ss, 0, 1);
+    static char before[16384], now[16384], copied[16384];
+    assert_true(sensors_reading_json(r.ss, laser, true, before, sizeof before) > 0);
+
+    sensors_reading c = {0};
+    assert_int_equal(sensors_reading_copy(&c, laser), 0);
+    assert_int_equal(c.nbeams, 5);
+    assert_ptr_not_equal(c.ranges, laser->ranges);
+    assert_memory_equal(c.ranges, laser->ranges, 5 * sizeof(double));
+    assert_memory_equal(c.angles, laser->angles, 5 * sizeof(double));
+    assert_true(sensors_reading_json(r.ss, &c, true, copied, sizeof copied) > 0);
+    assert_string_equal(copied, before);
+    /* The straight-ahead beam: the wall 2 - 0.5 = 1.5 m away, give or take the noise. */
+    assert_float_equal(c.ranges[2], 1.5, 0.1);
+
+    double *kept = c.ranges;
+    place(&r, 0, 0.3, 0.0, 0.0);
+    sensors_sample_all(r.ss, 0.2);
+    assert_true(sensors_reading_json(r.ss, laser, true, now, sizeof now) > 0);
+    assert_string_not_equal(now, before);
+    assert_true(sensors_reading_json(r.ss, &c, true, copied, sizeof copied) > 0);
+    assert_string_equal(copied, before);
+    assert_int_equal(sensors_reading_copy(&c, laser), 0);
+    assert_ptr_equal(c.ranges, kept);
+    assert_true(sensors_reading_json(r.ss, &c, true, copied, sizeof copied) > 0);
+    assert_string_equal(copied, now);
+
+    /* A sonar's echo train into the same copy: the wall 1.2 - 0.3 = 0.9 m ahead. */
+    assert_true(sonar->nechoes > 0);
+    assert_int_equal(sensors_reading_copy(&c, sonar), 0);
+    assert_int_equal(c.kind, WORLD_SENSOR_SONAR);
+    assert_int_equal(c.nbeams, 0);
+    assert_int_equal(c.nechoes, sonar->nechoes);
+    assert_ptr_not_equal(c.echoes, sonar->echoes);
+    assert_memory_equal(c.echoes, sonar->echoes, (size_t)c.nechoes * sizeof *c.echoes);
+    assert_float_equal(c.range, 0.9, 0.02);
+    assert_true(sensors_reading_json(r.ss, sonar, true, now, sizeof now) > 0);
+    assert_true(sensors_reading_json(r.ss, &c, true, copied, sizeof copied) > 0);
+    assert_string_equal(copied, now);
+
+    assert_int_equal(sensors_reading_copy(NULL, sonar), -1);
+    assert_int_equal(sensors_reading_copy(&c, NULL), -1);
+    sensors_reading_free(&c);
+    assert_null(c.ranges);
+    assert_null(c.echoes);
+    assert_int_equal(c.nbeams, 0);
+    assert_int_equal(c.nechoes, 0);
+    sensors_reading_free(&c);
+    sensors_reading_free(NULL);
+    rig_end(&r);
+}
+
+/* A growing text of JSON lines. */
+typedef struct lines {
+    char *p;
+    size_t n, cap;
+} lines;
+
+static void lines_add(lines *l, const char *s, size_t n)
+{
+    if (l->n + n + 1 > l->cap) {
+        l->cap = 2 * (l->n + n + 1);
+        l->p = realloc(l->p, l->cap);
+        assert_non_null(l->p);
+    }
+    memcpy(l->p + l->n, s, n);
+    l->n += n;
+    l->p[l->n++] = '\n';
+}
+
+/* Every reading of every sensor slot as a JSON line, echoes included. */
+static void record(const sensors_sim *ss, int nrobots, lines *l)
+{
+    static char buf[65536];
+    for (int r = 0; r < nrobots; r++)
+        for (int j = 0; j < sensors_count(ss, r); j++) {
+            const sensors_reading *rd = sensors_get(ss, r, j);
+            if (!rd) {
+                int n = snprintf(buf, sizeof buf, "unmounted %d %d", r, j);
+                lines_add(l, buf, (size_t)n);
+                continue;
+            }
+            int n = sensors_reading_json(ss, rd, true, buf, sizeof buf);
+            assert_true(n > 0);
+            lines_add(l, buf, (size_t)n);
+        }
+}
+
+/* The two carts of the hall at time t, each on its own curve. */
+static void hall_move(sensors_scene *s, double t)
+{
+    sensors_scene_set_pose(s, 0, -10.0 + 0.5 * t, -2.0 + 0.2 * sin(t), 0.3 * t);
+    sensors_scene_set_pose(s, 1, -6.0 + 0.1 * t, 2.0 + 0.4 * t, 0.5 * M_PI - 0.2 * t);
+    sensors_scene_commit_poses(s);
+}
+
+static void hall_mount(sensors_sim *ss, int robot, world_sensor_def *d)
+{
+    char err[512];
+    if (sensors_mount(ss, robot, d, err, sizeof err) < 0)
+        fail_msg("%s", err);
+}
+
+/* Before the save: a transponder reader mounted on cart2, a bumper of
+   cart1 unmounted, cart2's grid-line detector off, cart1's rear bumper
+   pressed now and then by the plant. */
+static void before_save(sensors_sim *ss, int i)
+{
+    world_sensor_def d;
+    if (i == 3) {
+        world_sensor_default(&d, WORLD_SENSOR_TRANSPONDER);
+        snprintf(d.name, sizeof d.name, "tag2");
+        d.x = 0.5;
+        d.z = 0.05;
+        d.u.transponder.radius = 0.5;
+        hall_mount(ss, 1, &d);
+    }
+    if (i == 8)
+        assert_int_equal(sensors_unmount(ss, 0, sensors_find(ss, 0, "bumper_left")), 0);
+    if (i == 12)
+        assert_int_equal(sensors_enable(ss, 1, sensors_find(ss, 1, "gridline"), false), 0);
+    sensors_set_contact(ss, 0, WORLD_ZONE_REAR, i % 5 == 4); /* pressed at the save */
+}
+
+/* After it: cart2's grid-line detector on again, an ideal probe on cart2,
+   cart1's laser off then on, its rear bumper released, cart2's front_range
+   and the probe unmounted, a fifth sonar group on cart1 (every sonar moves
+   slot), cart2's front bumper pressed now and then. */
+static void after_save(sensors_sim *ss, int i)
+{
+    world_sensor_def d;
+    if (i == 0) /* at once: its first instant after the save's present, 0.3 s */
+        assert_int_equal(sensors_enable(ss, 1, sensors_find(ss, 1, "gridline"), true), 0);
+    if (i == 5) {
+        d = ideal_def("probe", 0.8, 0.1, 50.0);
+        d.yaw = 0.3;
+        hall_mount(ss, 1, &d);
+    }
+    if (i == 40) {
+        world_sensor_default(&d, WORLD_SENSOR_SONAR);
+        snprintf(d.name, sizeof d.name, "extra");
+        d.x = 0.7;
+        d.y = 0.2;
+        d.z = 0.4;
+        d.yaw = 0.4;
+        d.rate = 4.0;
+        d.u.sonar.group = 4;
+        hall_mount(ss, 0, &d);
+    }
+    if (i == 15)
+        assert_int_equal(sensors_enable(ss, 0, sensors_find(ss, 0, "laser"), false), 0);
+    if (i == 25) {
+        assert_int_equal(sensors_unmount(ss, 1, sensors_find(ss, 1, "front_range")), 0);
+        assert_int_equal(sensors_enable(ss, 0, sensors_find(ss, 0, "laser"), true), 0);
+    }
+    if (i == 35)
+        assert_int_equal(sensors_unmount(ss, 1, sensors_find(ss, 1, "probe")), 0);
+    if (i == 20)
+        sensors_set_contact(ss, 0, WORLD_ZONE_REAR, false);
+    sensors_set_contact(ss, 1, WORLD_ZONE_FRONT, i % 7 == 3);
+}
+
+/* Steps from..from + n - 1 at 100 Hz, the carts moved before each. */
+static void hall_run(sensors_scene *scene, sensors_sim *ss, int nrobots, int from, int n,
+                     void (*event)(sensors_sim *, int), lines *out)
+{
+    for (int i = 0; i < n; i++) {
+        double t = 0.01 * (from + i);
+        hall_move(scene, t);
+        event(ss, i);
+        sensors_step(ss, t);
+        if (out)
+            record(ss, nrobots, out);
+    }
+}
+
+/*
+ * The hall's two carts (laser with noise, sonar ring, bumpers, floor
+ * detectors) run 0.3 s, are saved, run 0.5 s more while sensors are
+ * mounted, unmounted and switched; restored, the same 0.5 s give the same
+ * JSON lines byte for byte, and so does another instance of the world (with
+ * another seed) restored from the same snapshot. A snapshot of another
+ * world is refused.
+ */
+static void test_snapshot_branch(void **state)
+{
+    (void)state;
+    world_db *w = calloc(1, sizeof *w);
+    assert_non_null(w);
+    char err[512];
+    if (world_load(MARIE_SOURCE_DIR "/worlds/hall.yaml", w, err, sizeof err))
+        fail_msg("%s", err);
+    assert_int_equal(w->nrobots, 2);
+    rig r = rig_start(w, 7);
+    hall_run(r.scene, r.ss, 2, 0, 30, before_save, NULL);
+    int n0 = sensors_count(r.ss, 0), n1 = sensors_count(r.ss, 1);
+    double pose[3];
+    assert_int_equal(sensors_scene_get_pose(r.scene, 0, pose), 0);
+    assert_int_equal(sensors_scene_get_pose(r.scene, 2, pose), -1);
+    sensors_snapshot *snap = sensors_save(r.ss);
+    assert_non_null(snap);
+
+    lines a = {0}, b = {0}, c = {0};
+    hall_run(r.scene, r.ss, 2, 30, 50, after_save, &a);
+    assert_int_equal(sensors_count(r.ss, 0), n0 + 1);
+    assert_int_equal(sensors_count(r.ss, 1), n1 + 1);
+    assert_int_equal(sensors_restore(r.ss, snap, err, sizeof err), 0);
+    assert_int_equal(sensors_count(r.ss, 0), n0);
+    assert_int_equal(sensors_count(r.ss, 1), n1);
+    double back[3];
+    assert_int_equal(sensors_scene_get_pose(r.scene, 0, back), 0);
+    assert_memory_equal(back, pose, sizeof pose);
+    hall_run(r.scene, r.ss, 2, 30, 50, after_save, &b);
+    assert_true(a.n > 0);
+    assert_int_equal(a.n, b.n);
+    assert_true(memcmp(a.p, b.p, a.n) == 0);
+
+    /* Another instance of the world, from the snapshot alone. */
+    sensors_scene *scene2 = sensors_scene_create(w, err, sizeof err);
+    assert_non_null(scene2);
+    sensors_sim *ss2 = sensors_sim_create(w, scene2, 99, err, sizeof err);
+    assert_non_null(ss2);
+    assert_int_equal(sensors_restore(ss2, snap, err, sizeof err), 0);
+    hall_run(scene2, ss2, 2, 30, 50, after_save, &c);
+    assert_int_equal(a.n, c.n);
+    assert_true(memcmp(a.p, c.p, a.n) == 0);
+    sensors_sim_destroy(ss2);
+    sensors_scene_destroy(scene2);
+
+    /* Another world: refused with a message, nothing changed. */
+    rig m = mount_rig();
+    err[0] = '\0';
+    assert_int_equal(sensors_restore(m.ss, snap, err, sizeof err), -1);
+    assert_non_null(strstr(err, "2 robots"));
+    assert_int_equal(sensors_count(m.ss, 0), 1);
+    assert_int_equal(sensors_step(m.ss, 0.0), 1);
+    assert_int_equal(sensors_restore(m.ss, NULL, err, sizeof err), -1);
+    rig_end(&m);
+
+    sensors_snapshot_free(snap);
+    sensors_snapshot_free(NULL);
+    free(a.p);
+    free(b.p);
+    free(c.p);
+    rig_end(&r);
+}
+
+/*
+ * Grid-line detectors 2 m/s across lines 0.5 m apart (x = 0, 0.5, ...),
+ * starting on line x = 0. One, switched off at x = 0.2 m and on again at
+ * x = 0.58 m, just before the save, does not count line 0.5; after the save
+ * it passes 1.0 and 1.5 by x = 1.58 m: 2 crossings. The other, mounted
+ * beside it and always on, counts 0.5, 1.0 and 1.5: 3. The same in both
+ * branches, with the same JSON lines.
+ */
+static void test_snapshot_gridline(void **state)
+{
+    (void)state;
+    world_db *w = grid_world(0.5, 0.0, (world_vec2){0, 0});
+    add_robot(w, "a", 0, -0.3, 0.25, 0.0); /* detector at (0, 0.25) */
+    rig r = rig_start(w, 1);
+    char err[512];
+    world_sensor_def d;
+    world_sensor_default(&d, WORLD_SENSOR_GRIDLINE);
+    snprintf(d.name, sizeof d.name, "grid2");
+    d.x = 0.3;
+    d.y = 0.1;
+    d.z = 0.02;
+    assert_int_equal(sensors_mount(r.ss, 0, &d, err, sizeof err), 1);
+    const sensors_reading *g2 = sensors_get(r.ss, 0, 1);
+    for (int i = 0; i < 30; i++) {
+        if (i == 10)
+            assert_int_equal(sensors_enable(r.ss, 0, 0, false), 0);
+        place(&r, 0, -0.3 + 0.02 * i, 0.25, 0.0);
+        sensors_step(r.ss, 0.01 * i);
+    }
+    const sensors_reading *g = sensors_get(r.ss, 0, 0);
+    assert_int_equal(g->crossings, 0);
+    assert_float_equal(g->t, 0.09, 1e-12);
+    assert_int_equal(g2->crossings, 1);
+    assert_int_equal(sensors_enable(r.ss, 0, 0, true), 0);
+    sensors_snapshot *snap = sensors_save(r.ss);
+    assert_non_null(snap);
+    lines a = {0}, b = {0};
+    for (int pass = 0; pass < 2; pass++) {
+        for (int i = 30; i < 80; i++) {
+            place(&r, 0, -0.3 + 0.02 * i, 0.25, 0.0);
+            sensors_step(r.ss, 0.01 * i);
+            record(r.ss, 1, pass ? &b : &a);
+        }
+        assert_int_equal(g->crossings, 2);
+        assert_int_equal(g2->crossings, 3);
+        if (!pass)
+            assert_int_equal(sensors_restore(r.ss, snap, err, sizeof err), 0);
+    }
+    assert_int_equal(a.n, b.n);
+    assert_true(memcmp(a.p, b.p, a.n) == 0);
+    free(a.p);
+    free(b.p);
+    sensors_snapshot_free(snap);
+    rig_end(&r);
+}
+
+/*
+ * A snapshot of a world whose robot type has other sensors (one more, or
+ * the same names with another laser) is refused with what differs.
+ */
+static void test_snapshot_other_sensors(void **state)
+{
+    (void)state;
+    rig a = mount_rig(), b = mount_rig_with(WORLD_ZONE_FRONT, true);
+    char err[512];
+    world_sensor_def d = ideal_def("ray", 0.5, 0.0, 10.0);
+    /* a: the bumper and a mounted ray; b: the bumper and a ray of its type. */
+    assert_int_equal(sensors_mount(a.ss, 0, &d, err, sizeof err), 1);
+    sensors_snapshot *sa = sensors_save(a.ss), *sb = sensors_save(b.ss);
+    assert_int_equal(sensors_restore(b.ss, sa, err, sizeof err), -1);
+    assert_non_null(strstr(err, "robot 'a'"));
+    assert_non_null(strstr(err, "1 sensors of the robot's type"));
+    assert_int_equal(sensors_restore(a.ss, sb, err, sizeof err), -1);
+    assert_non_null(strstr(err, "2 sensors of the robot's type"));
+    /* The same names, another zone. */
+    rig c = mount_rig_with(WORLD_ZONE_REAR, false);
+    assert_int_equal(sensors_restore(c.ss, sa, err, sizeof err), -1);
+    assert_non_null(strstr(err, "sensor 0: 'bumper' (collision)"));
+    /* Its own snapshot still goes back. */
+    assert_int_equal(sensors_unmount(a.ss, 0, 1), 0);
+    assert_int_equal(sensors_restore(a.ss, sa, err, sizeof err), 0);
+    assert_int_equal(sensors_find(a.ss, 0, "ray"), 1);
+    sensors_step(a.ss, 0.0);
+    assert_float_equal(sensors_get(a.ss, 0, 1)->range, 1.5, 1e-12);
+    sensors_snapshot_free(sa);
+    sensors_snapshot_free(sb);
+    rig_end(&a);
+    rig_end(&b);
+    rig_end(&c);
+}
+
 /* --- JSON and marie sense ---------------------------------------------------- */
 
 static void test_reading_json(void **state)
@@ -1199,6 +1893,14 @@ int main(void)
         cmocka_unit_test(test_transponder),
         cmocka_unit_test(test_schedule),
         cmocka_unit_test(test_sonar_groups),
+        cmocka_unit_test(test_mount_ideal),
+        cmocka_unit_test(test_mount_enable),
+        cmocka_unit_test(test_mount_refused),
+        cmocka_unit_test(test_mount_sonar_group),
+        cmocka_unit_test(test_reading_copy),
+        cmocka_unit_test(test_snapshot_branch),
+        cmocka_unit_test(test_snapshot_gridline),
+        cmocka_unit_test(test_snapshot_other_sensors),
         cmocka_unit_test(test_reading_json),
         cmocka_unit_test(test_json_numbers),
         cmocka_unit_test(test_sense_hall_json),

@@ -3,7 +3,8 @@
  * cart through the simulated PMC board: circles, straight stops, replaced
  * segments, wheelchair against bicycle, the singularity, bumpers, following
  * errors, refused commands, and dead reckoning against a plant whose wheels
- * are not what the control model believes.
+ * are not what the control model believes, and runs branched from a
+ * snapshot of plant, board and cart.
  *
  * The loop is the scheduler's: at each instant the physics step due, the
  * bumper inputs, the servo sample every 2048 / f_clk, and the control cycle
@@ -219,7 +220,7 @@ static double rod_length(const vcart_def *d, double left, double right)
 static void test_knuckle_angles(void **state)
 {
     (void)state;
-    vcart_def d = vcart_default_def();
+    vcart_def d = sim_vcart_default_def();
     const double rod = d.kingpin_track - 2 * d.steer_arm_length * sin(d.steer_arm_angle);
     double l, rt;
     /* Straight: both knuckles straight. */
@@ -262,7 +263,7 @@ static void test_knuckle_angles(void **state)
     assert_true(l > ack_r && l < ack_l);
 
     /* Driving the right knuckle instead mirrors everything. */
-    vcart_def dl = vcart_default_def(), dr = vcart_default_def();
+    vcart_def dl = sim_vcart_default_def(), dr = sim_vcart_default_def();
     dr.steer_knuckle = VCART_KNUCKLE_RIGHT;
     double l2, r2;
     assert_int_equal(vcart_knuckle_angles(&dl, 0.7, &l, &rt), 0);
@@ -276,16 +277,20 @@ static void test_def_checks(void **state)
 {
     (void)state;
     char err[256] = "";
-    vcart_def d = vcart_default_def();
+    vcart_def d = vcart_base_def();
+    /* The software's own settings alone describe no cart. */
+    assert_int_equal(vcart_check_def(&d, err, sizeof err), -1);
+    assert_true(contains(err, "wheelbase"));
+    d = sim_vcart_default_def();
     assert_int_equal(vcart_check_def(&d, err, sizeof err), 0);
     d.wheelbase = NAN;
     assert_int_equal(vcart_check_def(&d, err, sizeof err), -1);
     assert_true(contains(err, "wheelbase"));
-    d = vcart_default_def();
+    d = sim_vcart_default_def();
     d.axis[2] = 1;
     assert_int_equal(vcart_check_def(&d, err, sizeof err), -1);
     assert_true(contains(err, "axis"));
-    d = vcart_default_def();
+    d = sim_vcart_default_def();
     d.max_curvature = 5.0; /* centre inside the kingpin track (1 / 0.22) */
     assert_int_equal(vcart_check_def(&d, err, sizeof err), -1);
     assert_true(contains(err, "max_curvature"));
@@ -305,7 +310,7 @@ static void test_def_checks(void **state)
     pmc_sim_def bd = pmc_sim_default_def();
     pmc_board *b = pmc_sim_create(&bd, NULL);
     assert_non_null(b);
-    d = vcart_default_def();
+    d = sim_vcart_default_def();
     d.max_knuckle_angle = M_PI / 6;
     vcart *vc = vcart_create(&d, b, err, sizeof err);
     assert_non_null(vc);
@@ -326,7 +331,7 @@ static void test_def_checks(void **state)
     vcart_destroy(vc);
 
     /* A control rate above half the servo rate cannot be honoured. */
-    d = vcart_default_def();
+    d = sim_vcart_default_def();
     d.control_rate = 3000.0;
     assert_null(vcart_create(&d, b, err, sizeof err));
     assert_true(contains(err, "control_rate"));
@@ -1001,6 +1006,240 @@ static void test_determinism(void **state)
     assert_int_equal(s1.encoder[0], s2.encoder[0]);
 }
 
+/* --- snapshots ----------------------------------------------------------- */
+
+/* What a branch shows at each control cycle, and its events. */
+typedef struct branch_sample {
+    vcart_state st;
+    vcart_pose est, ref;
+    plant_robot_state truth;
+} branch_sample;
+
+typedef struct branch_rec {
+    int n, nev;
+    branch_sample at[1024];
+    vcart_event ev[64];
+} branch_rec;
+
+static void record_branch(rig *r, void *ctx)
+{
+    branch_rec *b = ctx;
+    if (b->n >= 1024)
+        return;
+    branch_sample *s = &b->at[b->n++];
+    vcart_get_state(r->vc, &s->st);
+    vcart_estimate(r->vc, &s->est);
+    vcart_reference(r->vc, &s->ref);
+    s->truth = truth(r);
+}
+
+/* Bit for bit, field by field (a struct's padding is not compared). */
+static void assert_same_state(const vcart_state *a, const vcart_state *b)
+{
+    const double da[] = {a->time, a->speed, a->acceleration, a->curvature, a->turn_rate,
+                         a->remaining, a->knuckle_angle};
+    const double db[] = {b->time, b->speed, b->acceleration, b->curvature, b->turn_rate,
+                         b->remaining, b->knuckle_angle};
+    assert_memory_equal(da, db, sizeof da);
+    assert_int_equal(a->segment_active, b->segment_active);
+    assert_int_equal(a->exceptions, b->exceptions);
+    assert_int_equal(a->bumpers, b->bumpers);
+}
+
+static void assert_same_event(const vcart_event *a, const vcart_event *b)
+{
+    assert_int_equal(a->kind, b->kind);
+    assert_memory_equal(&a->time, &b->time, sizeof a->time);
+    assert_int_equal(a->zone, b->zone);
+    assert_int_equal(a->axis, b->axis);
+    assert_string_equal(a->detail, b->detail);
+}
+
+/* A rig at an instant: its three layers' snapshots and the scheduler's own
+   state (its clock and the glue's encoder history). */
+typedef struct rig_save {
+    plant_snapshot *plant;
+    pmc_sim_snapshot *board;
+    vcart_snapshot *cart;
+    sim_pmc_link link;
+    int64_t t, next_phys, next_pmc, next_vc;
+} rig_save;
+
+static void rig_save_all(const rig *r, rig_save *s)
+{
+    s->plant = plant_save(r->plant);
+    s->board = pmc_sim_save(r->board);
+    s->cart = vcart_save(r->vc);
+    assert_true(s->plant && s->board && s->cart);
+    s->link = r->link;
+    s->t = r->t;
+    s->next_phys = r->next_phys;
+    s->next_pmc = r->next_pmc;
+    s->next_vc = r->next_vc;
+}
+
+static void rig_restore_all(rig *r, const rig_save *s)
+{
+    char err[256] = "";
+    if (plant_restore(r->plant, s->plant, err, sizeof err) ||
+        pmc_sim_restore(r->board, s->board, err, sizeof err) ||
+        vcart_restore(r->vc, s->cart, err, sizeof err) != VCART_OK)
+        fail_msg("restore: %s", err);
+    r->link.time = s->link.time;
+    memcpy(r->link.track, s->link.track, sizeof r->link.track);
+    r->t = s->t;
+    r->next_phys = s->next_phys;
+    r->next_pmc = s->next_pmc;
+    r->next_vc = s->next_vc;
+}
+
+/* Runs 5 s of a branch, recording every cycle, then takes its events. */
+static void run_branch(rig *r, branch_rec *b)
+{
+    r->hook = record_branch;
+    r->hook_ctx = b;
+    rig_run(r, 5.0);
+    r->hook = NULL;
+    while (b->nev < 64 && vcart_poll_event(r->vc, &b->ev[b->nev]))
+        b->nev++;
+}
+
+static int events_counted(const counter *c)
+{
+    int n = 0;
+    for (int k = 0; k < VCART_EV_KINDS; k++)
+        n += c->n[k];
+    return n;
+}
+
+/*
+ * A turning segment saved 1.5 s in, with a refused command's event still in
+ * the queue: plant, board and cart restored into the same rig, and into a
+ * fresh one, go on as the first run did: every cycle's state, estimate,
+ * reference and ground truth bit for bit, the same events, each cart's own
+ * callback called for them.
+ */
+static void test_snapshot_branch(void **state)
+{
+    (void)state;
+    rig a, b;
+    rig_init(&a, &(rig_opts){0});
+    counter ca = {.reset_on_bumper = NULL}, cb = {.reset_on_bumper = NULL};
+    vcart_set_callback(a.vc, count_event, &ca);
+    char err[256] = "";
+    vcart_bicycle_segment seg = {.length = 2.5, .velocity = 0.5, .acceleration = 0.5,
+                                 .curvature = 0.4};
+    assert_int_equal(vcart_bicycle(a.vc, &seg, err, sizeof err), VCART_OK);
+    rig_run(&a, 1.5);
+    vcart_bicycle_segment bad = {.length = -1.0, .velocity = 0.5, .acceleration = 0.5};
+    assert_int_equal(vcart_bicycle(a.vc, &bad, err, sizeof err), VCART_E_INVALID);
+    rig_save s;
+    rig_save_all(&a, &s);
+    const int counted = events_counted(&ca);
+
+    branch_rec *rec[3];
+    for (int k = 0; k < 3; k++) {
+        rec[k] = calloc(1, sizeof *rec[k]);
+        assert_non_null(rec[k]);
+    }
+    run_branch(&a, rec[0]);
+    const int in_branch = events_counted(&ca) - counted;
+    rig_restore_all(&a, &s);
+    run_branch(&a, rec[1]);
+    rig_init(&b, &(rig_opts){0});
+    vcart_set_callback(b.vc, count_event, &cb);
+    rig_restore_all(&b, &s);
+    run_branch(&b, rec[2]);
+
+    for (int k = 1; k < 3; k++) {
+        assert_int_equal(rec[k]->n, rec[0]->n);
+        assert_int_equal(rec[k]->nev, rec[0]->nev);
+        for (int i = 0; i < rec[0]->n; i++) {
+            const branch_sample *x = &rec[0]->at[i], *y = &rec[k]->at[i];
+            assert_same_state(&x->st, &y->st);
+            assert_memory_equal(&x->est, &y->est, sizeof x->est);
+            assert_memory_equal(&x->ref, &y->ref, sizeof x->ref);
+            assert_memory_equal(&x->truth, &y->truth, sizeof x->truth);
+        }
+        for (int i = 0; i < rec[0]->nev; i++)
+            assert_same_event(&rec[0]->ev[i], &rec[k]->ev[i]);
+    }
+    /* Each cart's own callback: a's for its two branches, b's for its one. */
+    assert_int_equal(events_counted(&ca), counted + 2 * in_branch);
+    assert_int_equal(events_counted(&cb), in_branch);
+    /* The branch ran the rest of the segment: 500 cycles, the refused
+       command's event first (queued before the save), then the end. */
+    const branch_sample *last = &rec[0]->at[rec[0]->n - 1];
+    assert_int_equal(rec[0]->n, 500);
+    assert_true(rec[0]->at[0].st.segment_active && !last->st.segment_active);
+    assert_int_equal(rec[0]->nev, 2);
+    assert_int_equal(rec[0]->ev[0].kind, VCART_EV_INVALID_COMMAND);
+    assert_int_equal(rec[0]->ev[1].kind, VCART_EV_SEGMENT_COMPLETE);
+    assert_int_equal(in_branch, 1);
+    assert_below(hypot(last->est.x - last->truth.x, last->est.y - last->truth.y), 0.02);
+    print_message("branch from 1.5 s: %d cycles, ends at x %.4f m, y %.4f m, "
+                  "heading %.4f rad\n", rec[0]->n, last->truth.x, last->truth.y,
+                  last->truth.yaw);
+    for (int k = 0; k < 3; k++)
+        free(rec[k]);
+    plant_snapshot_free(s.plant);
+    pmc_sim_snapshot_free(s.board);
+    vcart_snapshot_free(s.cart);
+    rig_free(&b);
+    rig_free(&a);
+}
+
+/* A snapshot fits a cart whose board samples at the same period and has
+   its axes; refused, the cart is left as it was. */
+static void test_snapshot_refused(void **state)
+{
+    (void)state;
+    rig r;
+    rig_init(&r, &(rig_opts){0});
+    char err[256] = "";
+    vcart_snapshot *snap = vcart_save(r.vc);
+    assert_non_null(snap);
+    /* A board at 6 MHz samples every 341.3 us. */
+    pmc_sim_def slow = pmc_sim_default_def();
+    slow.clock_hz = 6e6;
+    pmc_board *b6 = pmc_sim_create(&slow, NULL);
+    assert_non_null(b6);
+    vcart *on6 = vcart_create(&r.def, b6, err, sizeof err);
+    assert_non_null(on6);
+    vcart_state before, after;
+    vcart_get_state(on6, &before);
+    assert_int_equal(vcart_restore(on6, snap, err, sizeof err), VCART_E_INVALID);
+    print_message("%s\n", err);
+    assert_true(contains(err, "of a cart on a board sampling every 0.000256 s, this cart's "
+                              "board samples every 0.000341333 s"));
+    vcart_get_state(on6, &after);
+    assert_same_state(&before, &after);
+    /* A cart on axes 0, 1 and 3 of a four-axis board has no place on three. */
+    pmc_sim_def four = pmc_sim_default_def();
+    four.axes = 4;
+    pmc_board *b4 = pmc_sim_create(&four, NULL);
+    assert_non_null(b4);
+    vcart_def d = r.def;
+    d.axis[VCART_AXIS_STEER] = 3;
+    vcart *on4 = vcart_create(&d, b4, err, sizeof err);
+    assert_non_null(on4);
+    vcart_snapshot *snap4 = vcart_save(on4);
+    assert_non_null(snap4);
+    assert_int_equal(vcart_restore(r.vc, snap4, err, sizeof err), VCART_E_INVALID);
+    print_message("%s\n", err);
+    assert_true(contains(err, "its steering is PMC axis 3, which this cart's board does "
+                              "not have"));
+    assert_int_equal(vcart_restore(r.vc, snap, err, sizeof err), VCART_OK);
+    vcart_snapshot_free(snap4);
+    vcart_snapshot_free(snap);
+    vcart_snapshot_free(NULL);
+    vcart_destroy(on4);
+    vcart_destroy(on6);
+    pmc_sim_destroy(b4);
+    pmc_sim_destroy(b6);
+    rig_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1020,6 +1259,8 @@ int main(void)
         cmocka_unit_test(test_event_queue),
         cmocka_unit_test(test_cycle_stops),
         cmocka_unit_test(test_determinism),
+        cmocka_unit_test(test_snapshot_branch),
+        cmocka_unit_test(test_snapshot_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -376,6 +376,52 @@ static void test_lookup_and_ccw(void **state)
     world_free(&w);
 }
 
+/*
+ * A type not beside the world: in MARIE_PATH's folders in order, then in
+ * the data folder (in the build tree, a link to the source's worlds/); an
+ * error lists every place looked at.
+ */
+static void test_search_path(void **state)
+{
+    (void)state;
+    char err[4096], real[PATH_MAX], dir[WORLD_PATH_MAX], file[WORLD_PATH_MAX];
+    world_db w;
+
+    /* The data folder is the project's worlds/, reached through the build tree. */
+    assert_int_equal(unsetenv("MARIE_PATH"), 0);
+    assert_int_equal(world_data_dir(dir, sizeof dir, err, sizeof err), 0);
+    assert_non_null(realpath(WORLDS, real));
+    assert_string_equal(dir, real);
+    assert_int_equal(world_find_data("hall.yaml", file, sizeof file, err, sizeof err), 0);
+    assert_string_equal(file, strcat(real, "/hall.yaml"));
+
+    /* world_tiny is in no robots/ but the fixtures': not found, and the
+       message names the world's folder, MARIE_PATH and the data folder. */
+    assert_int_equal(world_load(FIXTURES "path/world_path.yaml", &w, err, sizeof err), -1);
+    assert_non_null(strstr(err, "unknown robot type 'world_tiny'"));
+    assert_non_null(strstr(err, "path/robots/world_tiny.yaml (beside the world)"));
+    assert_non_null(strstr(err, "MARIE_PATH (not set)"));
+    assert_non_null(strstr(err, "worlds/robots/world_tiny.yaml)"));
+
+    /* Empty entries are skipped, a missing folder is passed over, the first
+       folder that has the file wins; marie itself still comes from the data folder. */
+    assert_int_equal(setenv("MARIE_PATH", "::" FIXTURES "nowhere:" FIXTURES ":" WORLDS, 1), 0);
+    assert_int_equal(world_load(FIXTURES "path/world_path.yaml", &w, err, sizeof err), 0);
+    assert_non_null(realpath(FIXTURES "robots/world_tiny.yaml", real));
+    assert_string_equal(w.types[w.robots[1].type].path, real);
+    assert_non_null(realpath(WORLDS "robots/marie.yaml", real));
+    assert_string_equal(w.types[w.robots[0].type].path, real);
+    world_free(&w);
+
+    /* Not found anywhere: every folder of MARIE_PATH is listed, in order. */
+    assert_int_equal(setenv("MARIE_PATH", FIXTURES "a:" FIXTURES "b/", 1), 0);
+    assert_int_equal(world_find_data("robots/none.yaml", file, sizeof file, err, sizeof err), -1);
+    assert_non_null(strstr(err, "no file robots/none.yaml in MARIE_PATH (" FIXTURES
+                                "a/robots/none.yaml, " FIXTURES "b/robots/none.yaml) or the "
+                                "data folder ("));
+    assert_int_equal(unsetenv("MARIE_PATH"), 0);
+}
+
 static void test_marie_file_matches_defaults(void **state)
 {
     (void)state;
@@ -581,6 +627,7 @@ int main(void)
         cmocka_unit_test(test_hall),
         cmocka_unit_test(test_other_worlds),
         cmocka_unit_test(test_lookup_and_ccw),
+        cmocka_unit_test(test_search_path),
         cmocka_unit_test(test_marie_file_matches_defaults),
         cmocka_unit_test(test_type_overrides),
         cmocka_unit_test(test_defaults),

@@ -2,10 +2,9 @@
 # marie.c; bench_<layer>.c measures one layer for `marie bench`.
 add_executable(marie
   marie.c cmd_common.c cmd_bench.c cmd_check.c cmd_diff.c cmd_render.c cmd_run.c cmd_sense.c
-  bench_embree.c bench_plant.c bench_render.c bench_scenario.c bench_sensors.c bench_sonar.c)
+  bench_plant.c bench_render.c bench_scenario.c bench_sensors.c bench_sonar.c)
 target_include_directories(marie PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(marie PRIVATE ${MARIE_WARNINGS})
-target_compile_definitions(marie PRIVATE MARIE_VERSION="${PROJECT_VERSION}"
-  MARIE_WORLDS_DIR="${PROJECT_SOURCE_DIR}/worlds")
-target_link_libraries(marie PRIVATE marie_sim_static embree PkgConfig::JANSSON PkgConfig::PNG ${MATH_LIBRARY})
+target_compile_definitions(marie PRIVATE MARIE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(marie PRIVATE marie_sim_static ${MATH_LIBRARY})
 install(TARGETS marie RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

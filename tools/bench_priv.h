@@ -9,6 +9,8 @@
 #ifndef MARIE_TOOLS_BENCH_H
 #define MARIE_TOOLS_BENCH_H
 
+#include "world.h"
+
 typedef struct bench_report {
     double seconds;                /* budget per figure, s (input) */
     const char *world;             /* world file to measure in (input) */
@@ -38,6 +40,10 @@ typedef struct bench_report {
 
 /* Clock in seconds (CLOCK_MONOTONIC). */
 double bench_now(void);
+
+/* n poses (m, m, rad) from robot 0's start, where the laser and sonar
+   figures are measured: 0.5 m apart along x, turning a full circle over them. */
+void bench_ray_poses(const world_db *w, int n, double *x, double *y, double *yaw);
 
 int bench_plant(bench_report *r);
 int bench_sensors(bench_report *r); /* laser_* */

@@ -66,7 +66,7 @@ static double frames_to_png(bench_scene *b, int width, int height, double second
     render_view v = render_default_view(&b->w, RENDER_VIEW_TOP);
     int n = 0;
     double t0 = 0.0;
-    // Two frames of warm-up (shader compilation), then as many as fit in the budget.
+    /* Two frames of warm-up (shader compilation), then as many as fit in the budget. */
     for (int i = 0;; i++) {
         if (i == 2) {
             if (render_sequence_flush(seq, err, sizeof err)) {

@@ -7,17 +7,14 @@
  * both sides trace the same beams of every laser: the sensor layer by
  * sensors_sample_all() (directions, packets, hit refinement, return model,
  * noise), the bare loop by one rtcIntersect1() per beam with the same
- * origin, direction, reach and mask, the rays built before its timing.
+ * origin, direction, reach and mask (sensors_baseline_cast()), the rays
+ * built before its timing.
  */
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
-#include "scene_priv.h"
 #include "sensors.h"
 #include "bench_priv.h"
-#include "bench_embree_priv.h"
 
 #define POSES 16
 #define BEAMS 361
@@ -41,11 +38,11 @@ static int lasers_only(world_db *w)
     return kept;
 }
 
-/* The rays of every laser reading, as the bare loop hands them to Embree. */
-static long prepare_rays(const sensors_scene *scene, const sensors_sim *ss,
-                         const world_db *w, struct RTCRayHit *rays)
+/* Appends the beams of every laser reading to the baseline, as the sensor
+   layer casts them: from the mount, at each beam's angle and the laser's
+   pitch, up to its maximum range, skipping the robot carrying it. */
+static int add_rays(sensors_baseline *bare, const sensors_sim *ss, const world_db *w)
 {
-    long n = 0;
     for (int r = 0; r < w->nrobots; r++) {
         const world_robot_type *t = &w->types[w->robots[r].type];
         for (int j = 0; j < t->nsensors; j++) {
@@ -53,25 +50,15 @@ static long prepare_rays(const sensors_scene *scene, const sensors_sim *ss,
             const world_sensor_def *d = &t->sensors[j];
             double cp = cos(d->pitch), sp = sin(d->pitch);
             double cy = cos(rd->mount[3]), sy = sin(rd->mount[3]);
-            for (int i = 0; i < rd->nbeams; i++, n++) {
+            for (int i = 0; i < rd->nbeams; i++) {
                 double ca = cos(rd->angles[i]), sa = sin(rd->angles[i]);
-                struct RTCRayHit *rh = &rays[n];
-                memset(rh, 0, sizeof *rh);
-                rh->ray.org_x = (float)rd->mount[0];
-                rh->ray.org_y = (float)rd->mount[1];
-                rh->ray.org_z = (float)rd->mount[2];
-                rh->ray.dir_x = (float)(cp * (cy * ca - sy * sa));
-                rh->ray.dir_y = (float)(cp * (sy * ca + cy * sa));
-                rh->ray.dir_z = (float)sp;
-                rh->ray.tnear = 0.0f;
-                rh->ray.tfar = (float)d->u.laser.max_range;
-                rh->ray.mask = sensors_scene_ray_mask(scene, r);
-                rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                const double dir[3] = {cp * (cy * ca - sy * sa), cp * (sy * ca + cy * sa), sp};
+                if (sensors_baseline_add(bare, rd->mount, dir, d->u.laser.max_range, r))
+                    return -1;
             }
         }
     }
-    return n;
+    return 0;
 }
 
 int bench_sensors(bench_report *rep)
@@ -111,8 +98,8 @@ int bench_sensors(bench_report *rep)
     if (reps < 1)
         reps = 1;
 
-    struct RTCRayHit *rays = malloc(sizeof *rays * (size_t)nlasers * BEAMS);
-    if (!rays) {
+    sensors_baseline *bare = sensors_baseline_create(scene);
+    if (!bare) {
         fprintf(stderr, "bench sensors: out of memory\n");
         sensors_sim_destroy(ss);
         sensors_scene_destroy(scene);
@@ -121,6 +108,7 @@ int bench_sensors(bench_report *rep)
     }
     double layer_s = 0.0, bare_s = 0.0, sink = 0.0;
     long layer_rays = 0, bare_rays = 0, scans = 0;
+    int rc = 0;
     for (int k = 0; k < POSES; k++) {
         sensors_scene_set_pose(scene, 0, px[k], py[k], pyaw[k]);
         sensors_scene_commit(scene);
@@ -131,14 +119,26 @@ int bench_sensors(bench_report *rep)
         layer_rays += (long)reps * nlasers * BEAMS;
         scans += (long)reps * nlasers;
         /* The same rays, built from the readings outside the timing. */
-        long n = prepare_rays(scene, ss, &w, rays);
+        long first = sensors_baseline_count(bare);
+        if (add_rays(bare, ss, &w)) {
+            fprintf(stderr, "bench sensors: out of memory\n");
+            rc = -1;
+            break;
+        }
+        long n = sensors_baseline_count(bare) - first;
         t0 = bench_now();
         for (int i = 0; i < reps; i++)
-            sink += bench_bare_loop(scene, rays, n);
+            sink += sensors_baseline_cast(bare, first, n);
         bare_s += bench_now() - t0;
         bare_rays += (long)reps * n;
     }
-    free(rays);
+    sensors_baseline_destroy(bare);
+    if (rc) {
+        sensors_sim_destroy(ss);
+        sensors_scene_destroy(scene);
+        world_free(&w);
+        return -1;
+    }
     rep->laser_rays_per_s = (double)layer_rays / layer_s;
     rep->laser_bare_rays_per_s = (double)bare_rays / bare_s;
     rep->laser_scan_us = 1e6 * layer_s / (double)scans;

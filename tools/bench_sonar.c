@@ -8,18 +8,17 @@
  * a fixed list of poses on free floor. A ping is one transducer fired
  * alone; a ring scan fires every firing group once, each group's
  * transducers together (crosstalk and all). The rays of the ring scans are
- * recorded once, then replayed by the bare loop with the same origin,
- * direction, reach (cut at the floor as the sensor layer cuts it) and mask.
+ * recorded once, then replayed by the bare loop (sensors_baseline_cast())
+ * with the same origin, direction, reach (cut at the floor as the sensor
+ * layer cuts it) and mask.
  */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "scene_priv.h"
 #include "sensors.h"
 #include "bench_priv.h"
-#include "bench_embree_priv.h"
 
 #define POSES 8
 #define MAX_TX 64
@@ -105,23 +104,6 @@ static void ring_singles(ring *rg, const sensors_scene *s)
     }
 }
 
-/* The recorded rays as the sensor layer hands them to Embree. */
-static void to_embree(const sensors_scene *s, const sensors_sonar_ray *r, struct RTCRayHit *rh)
-{
-    memset(rh, 0, sizeof *rh);
-    rh->ray.org_x = (float)r->org[0];
-    rh->ray.org_y = (float)r->org[1];
-    rh->ray.org_z = (float)r->org[2];
-    rh->ray.dir_x = (float)r->dir[0];
-    rh->ray.dir_y = (float)r->dir[1];
-    rh->ray.dir_z = (float)r->dir[2];
-    rh->ray.tnear = 0.0f;
-    rh->ray.tfar = sensors_ray_far(r->org, r->dir, r->tmax);
-    rh->ray.mask = sensors_scene_ray_mask(s, r->ignore);
-    rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-}
-
 int bench_sonar(bench_report *rep)
 {
     world_db w;
@@ -158,11 +140,11 @@ int bench_sonar(bench_report *rep)
     }
     sensors_sonar_trace tr = {.cap = (int)count.cast};
     tr.rays = malloc(sizeof *tr.rays * (size_t)(tr.cap > 0 ? tr.cap : 1));
-    struct RTCRayHit *bare = malloc(sizeof *bare * (size_t)(tr.cap > 0 ? tr.cap : 1));
+    sensors_baseline *bare = sensors_baseline_create(s);
     if (!tr.rays || !bare) {
         fprintf(stderr, "bench sonar: out of memory for %d rays\n", tr.cap);
         free(tr.rays);
-        free(bare);
+        sensors_baseline_destroy(bare);
         sensors_scene_destroy(s);
         free(rg);
         world_free(&w);
@@ -178,8 +160,18 @@ int bench_sonar(bench_report *rep)
         ring_scan(rg, s, &tr);
     }
     first[POSES] = tr.n;
-    for (long i = 0; i < tr.n; i++)
-        to_embree(s, &tr.rays[i], &bare[i]);
+    for (long i = 0; i < tr.n; i++) {
+        const sensors_sonar_ray *r = &tr.rays[i];
+        if (sensors_baseline_add(bare, r->org, r->dir, r->tmax, r->ignore)) {
+            fprintf(stderr, "bench sonar: out of memory for %d rays\n", tr.cap);
+            free(tr.rays);
+            sensors_baseline_destroy(bare);
+            sensors_scene_destroy(s);
+            free(rg);
+            world_free(&w);
+            return -1;
+        }
+    }
 
     /* A third of the budget each: pings, ring scans, bare loop. */
     double budget = rep->seconds / 3.0;
@@ -207,7 +199,7 @@ int bench_sonar(bench_report *rep)
             }
             if (t_bare < budget || round < 1) {
                 double t0 = bench_now();
-                sink += bench_bare_loop(s, bare + first[k], first[k + 1] - first[k]);
+                sink += sensors_baseline_cast(bare, first[k], first[k + 1] - first[k]);
                 t_bare += bench_now() - t0;
                 bare_rays += first[k + 1] - first[k];
             }
@@ -220,7 +212,7 @@ int bench_sonar(bench_report *rep)
     if (!(sink >= 0.0))
         fprintf(stderr, "bench sonar: bare loop gave %g\n", sink);
     free(tr.rays);
-    free(bare);
+    sensors_baseline_destroy(bare);
     sensors_scene_destroy(s);
     free(rg);
     world_free(&w);

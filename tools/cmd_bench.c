@@ -13,6 +13,7 @@
 
 #include "bench_priv.h"
 #include "cmd_priv.h"
+#include "world.h"
 
 typedef struct figure {
     const char *key;   /* JSON key */
@@ -62,7 +63,9 @@ static void help(FILE *f)
             "median of five runs.\n\n"
             "  --json        one JSON object instead of the table\n"
             "  --seconds S   time budget per figure (default 1)\n"
-            "  --world FILE  world to measure the sensors and frames in (default worlds/hall.yaml)\n"
+            "  --world FILE  world to measure the sensors and frames in (default: hall.yaml\n"
+            "                from the first folder of MARIE_PATH that has it, else from the\n"
+            "                data folder, PREFIX/share/marie/worlds)\n"
             "  --only LIST   comma-separated subset of plant,sensors,sonar,render,scenario\n");
 }
 
@@ -85,7 +88,7 @@ int cmd_bench(int argc, char **argv)
     for (size_t i = 0; i < NFIGURES; i++)
         *(double *)((char *)&r + figures[i].offset) = NAN;
     r.seconds = 1.0;
-    r.world = MARIE_WORLDS_DIR "/hall.yaml";
+    r.world = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             help(stdout);
@@ -108,6 +111,15 @@ int cmd_bench(int argc, char **argv)
             help(stderr);
             return 2;
         }
+    }
+    static char found[WORLD_PATH_MAX];
+    char err[8192];
+    if (!r.world) {
+        if (world_find_data("hall.yaml", found, sizeof found, err, sizeof err)) {
+            fprintf(stderr, "marie bench: no --world given and %s\n", err);
+            return 2;
+        }
+        r.world = found;
     }
     if (access(r.world, R_OK)) {
         fprintf(stderr, "marie bench: cannot read the world %s\n", r.world);

@@ -40,7 +40,8 @@ static void render_usage(FILE *f)
         "  --no-sensors    do not draw sensor readings\n"
         "  --force         overwrite FILE.png if it exists\n"
         "  --out FILE.png  the image to write\n\n"
-        "Exit status: 0 written, 2 bad input or usage, 3 rendering or writing failed.\n");
+        "Exit status: 0 written, 2 bad input or usage (a robot placed off the floor,\n"
+        "inside an obstacle or on another robot among them), 3 rendering or writing failed.\n");
 }
 
 /* Parses "a,b,c" of three finite numbers. */
@@ -190,29 +191,6 @@ static int parse_args(int argc, char **argv, render_args *a)
     return 0;
 }
 
-/* Moves the robots named by --place. */
-static int place_robots(world_db *w, const render_args *a)
-{
-    for (int i = 0; i < a->nplace; i++) {
-        char name[WORLD_NAME_MAX];
-        double x, y, yaw;
-        if (cmd_parse_place(a->place[i], name, sizeof name, &x, &y, &yaw)) {
-            fprintf(stderr, "marie render: --place %s: use NAME=x,y,yaw_deg\n", a->place[i]);
-            return -1;
-        }
-        int r = world_find_robot(w, name);
-        if (r < 0) {
-            fprintf(stderr, "marie render: --place %s: no robot '%s' in %s\n", a->place[i], name,
-                    w->path);
-            return -1;
-        }
-        w->robots[r].x = x;
-        w->robots[r].y = y;
-        w->robots[r].yaw = yaw;
-    }
-    return 0;
-}
-
 /* Renders and writes; returns the exit status. */
 static int render_world(const world_db *w, const render_args *a, int robot)
 {
@@ -303,9 +281,14 @@ int cmd_render(int argc, char **argv)
         free(a.place);
         return 2;
     }
-    int status = 2, robot = 0;
-    if (place_robots(&w, &a))
+    int status = 0, robot = 0;
+    for (int i = 0; i < a.nplace && !status; i++)
+        status = cmd_place("render", &w, a.place[i]);
+    if (!status)
+        status = cmd_check_placement("render", &w);
+    if (status)
         goto done;
+    status = 2;
     if (a.robot && (robot = world_find_robot(&w, a.robot)) < 0) {
         fprintf(stderr, "marie render: --robot %s: no such robot in %s\n", a.robot, w.path);
         goto done;

@@ -86,7 +86,12 @@ int cmd_run(int argc, char **argv)
     def.stop = &stop_requested;
 
     sim_run_result res;
-    int rc = sim_run(&sc, &w, &def, &res, err, sizeof err);
+    sim_status st = sim_run(&sc, &w, &def, &res, err, sizeof err);
+    /* Exit status: 2 bad input, 3 a failure while running, 4 interrupted. */
+    int rc = st == SIM_OK ? 0
+             : st == SIM_E_STOPPED ? 4
+             : st == SIM_E_ARG || st == SIM_E_INPUT || st == SIM_E_PLUGIN ? 2
+             : 3;
     if (rc)
         fprintf(stderr, "marie run: %s\n", err);
     else

@@ -24,94 +24,8 @@ static void sense_usage(FILE *f)
             "  --seed N                  seed of the sensor noise (default 1)\n"
             "  --json                    one JSON array, an object per sensor\n"
             "  --help                    show this help\n\n"
-            "Exit status: 0 success, 2 bad world, bad usage or a robot placed inside an\n"
-            "obstacle or another robot, 3 runtime failure.\n");
-}
-
-/* The outline of robot r at its pose, in the world; out has room for it. */
-static void outline(const world_db *w, int r, world_vec2 *out)
-{
-    const world_robot *rb = &w->robots[r];
-    const world_polygon *s = &w->types[rb->type].shape;
-    double c = cos(rb->yaw), sn = sin(rb->yaw);
-    for (int i = 0; i < s->n; i++)
-        out[i] = (world_vec2){rb->x + c * s->v[i].x - sn * s->v[i].y,
-                            rb->y + sn * s->v[i].x + c * s->v[i].y};
-}
-
-/* Refuses robots inside obstacles or each other (heights overlapping). 0 or 2. */
-static int check_placement(const world_db *w)
-{
-    int maxn = 3;
-    for (int i = 0; i < w->ntypes; i++)
-        maxn = w->types[i].shape.n > maxn ? w->types[i].shape.n : maxn;
-    world_vec2 *a = malloc(sizeof *a * (size_t)maxn), *b = malloc(sizeof *b * (size_t)maxn);
-    if (!a || !b) {
-        free(a);
-        free(b);
-        fprintf(stderr, "marie sense: out of memory\n");
-        return 3;
-    }
-    int rc = 0;
-    for (int r = 0; r < w->nrobots && !rc; r++) {
-        const world_robot *rb = &w->robots[r];
-        const world_robot_type *t = &w->types[rb->type];
-        if (t->shape.n < 3)
-            continue;
-        outline(w, r, a);
-        for (int i = 0; i < w->nobstacles && !rc; i++) {
-            const world_obstacle *o = &w->obstacles[i];
-            if (o->z_bottom < t->shape_top && o->z_top > t->shape_bottom &&
-                world_polygons_overlap(a, t->shape.n, o->shape.v, o->shape.n)) {
-                fprintf(stderr,
-                        "marie sense: robot '%s' at x %g m, y %g m, yaw %g deg is inside "
-                        "obstacle '%s' (%s:%d); place it on free floor with --place %s=x,y,yaw\n",
-                        rb->name, rb->x, rb->y, rb->yaw * 180.0 / M_PI, o->name, w->path,
-                        o->line, rb->name);
-                rc = 2;
-            }
-        }
-        for (int q = r + 1; q < w->nrobots && !rc; q++) {
-            const world_robot_type *u = &w->types[w->robots[q].type];
-            if (u->shape.n < 3 || !(u->shape_bottom < t->shape_top && u->shape_top > t->shape_bottom))
-                continue;
-            outline(w, q, b);
-            if (world_polygons_overlap(a, t->shape.n, b, u->shape.n)) {
-                fprintf(stderr,
-                        "marie sense: robots '%s' and '%s' overlap; move one with --place NAME=x,y,yaw\n",
-                        rb->name, w->robots[q].name);
-                rc = 2;
-            }
-        }
-    }
-    free(a);
-    free(b);
-    return rc;
-}
-
-/* Applies one --place argument to the loaded world. 0 or 2. */
-static int apply_place(world_db *w, const char *arg)
-{
-    char name[WORLD_NAME_MAX];
-    double x, y, yaw;
-    if (cmd_parse_place(arg, name, sizeof name, &x, &y, &yaw)) {
-        fprintf(stderr, "marie sense: --place takes NAME=x,y,yaw_deg with finite numbers, got '%s'\n",
-                arg);
-        return 2;
-    }
-    int r = world_find_robot(w, name);
-    if (r < 0) {
-        fprintf(stderr, "marie sense: --place %s: no robot named '%s' in %s (robots:", arg, name,
-                w->path);
-        for (int i = 0; i < w->nrobots; i++)
-            fprintf(stderr, "%s %s", i ? "," : "", w->robots[i].name);
-        fprintf(stderr, ")\n");
-        return 2;
-    }
-    w->robots[r].x = x;
-    w->robots[r].y = y;
-    w->robots[r].yaw = yaw;
-    return 0;
+            "Exit status: 0 success, 2 bad world, bad usage or a robot placed off the\n"
+            "floor, inside an obstacle or on another robot, 3 runtime failure.\n");
 }
 
 static void print_num(double v, const char *unit)
@@ -189,25 +103,16 @@ static void print_text(const world_db *w, const sensors_scene *scene, const sens
 /* Prints every reading as one JSON array. 0, or 3 when out of memory. */
 static int print_json(const world_db *w, const sensors_sim *ss)
 {
-    size_t cap = 1 << 16;
-    char *buf = malloc(cap);
-    if (!buf)
-        return 3;
+    size_t cap = 0;
+    char *buf = NULL;
     printf("[");
     bool first = true;
     for (int r = 0; r < w->nrobots; r++) {
         for (int j = 0; j < w->types[w->robots[r].type].nsensors; j++) {
             const sensors_reading *rd = sensors_get(ss, r, j);
-            int n;
-            /* Grow until the reading fits (a sonar's echo train, a long laser). */
-            while ((n = sensors_reading_json(ss, rd, true, buf, cap)) < 0) {
-                char *bigger = cap < ((size_t)1 << 30) ? realloc(buf, cap * 2) : NULL;
-                if (!bigger) {
-                    free(buf);
-                    return 3;
-                }
-                buf = bigger;
-                cap *= 2;
+            if (sensors_reading_json_grow(ss, rd, true, &buf, &cap) < 0) {
+                free(buf);
+                return 3;
             }
             printf("%s\n%s", first ? "" : ",", buf);
             first = false;
@@ -277,10 +182,10 @@ int cmd_sense(int argc, char **argv)
         return 2;
     }
     for (int i = 0; i < nplace && !rc; i++)
-        rc = apply_place(&w, places[i]);
+        rc = cmd_place("sense", &w, places[i]);
     free(places);
     if (!rc)
-        rc = check_placement(&w);
+        rc = cmd_check_placement("sense", &w);
     if (rc) {
         world_free(&w);
         return rc;

@@ -10,46 +10,17 @@
 
 #include "vcart_priv.h"
 
-#define DEG (M_PI / 180.0)
-
-vcart_def vcart_default_def(void)
+vcart_def vcart_base_def(void)
 {
-    const double wheelbase = 0.65, kingpin_track = 0.44;
-    /* The PID of the default robot type (tuned on the plant, docs/pmc.md):
-       the derivative every 4 samples on the drives, every sample on the
-       steering, at 256 us a sample. */
-    const pmc_filter drive = {.kp = 160, .ki = 2, .kd = 200, .il = 1000,
-                              .derivative_interval = 4 * 256e-6};
-    const pmc_filter steer = {.kp = 200, .ki = 1, .kd = 600, .il = 1000,
-                              .derivative_interval = 256e-6};
+    /* The software's own settings; the cart's description stays zero. */
     return (vcart_def){
-        .wheelbase = wheelbase,
-        .rear_track = 0.50,
-        .kingpin_track = kingpin_track,
-        .wheel_radius = 0.10,
-        .steer_arm_length = 0.07,
-        .steer_arm_angle = atan(kingpin_track / 2.0 / wheelbase),
         .steer_knuckle = VCART_KNUCKLE_LEFT,
         .steer_law = VCART_STEER_BALANCED,
-        .max_knuckle_angle = 45.0 * DEG,
-        .drive_gear_ratio = 16.0,
-        .steer_gear_ratio = 60.0,
-        .drive_encoder_ticks = 2000,
-        .steer_encoder_ticks = 2000,
         .steer_zero = 0,
         .axis = {0, 1, 2},
         .polarity = {1, 1, 1},
-        .control_rate = 100.0,
-        .max_speed = 1.5,
-        .max_acceleration = 1.0,
-        .max_curvature = tan(35.0 * DEG) / wheelbase,
-        .max_curvature_rate = 2.0,
-        .max_steer_rate = 1.0,
-        .following_error = 0.10,
         .steer_following_error = 0.10,
         .configure_board = true,
-        .filter = {drive, drive, steer},
-        .board_error_limit = 2000,
     };
 }
 
@@ -83,7 +54,7 @@ int vcart_check_def(const vcart_def *d, char *err, size_t errlen)
         {"wheel_radius", d->wheel_radius, 0.0, 10.0, true, "m"},
         {"steer_arm_length", d->steer_arm_length, 0.0, 10.0, true, "m"},
         {"steer_arm_angle", d->steer_arm_angle, -M_PI / 2, M_PI / 2, false, "rad"},
-        {"max_knuckle_angle", d->max_knuckle_angle, 0.0, 85.0 * DEG, true, "rad"},
+        {"max_knuckle_angle", d->max_knuckle_angle, 0.0, 85.0 * VCART_DEG, true, "rad"},
         {"drive_gear_ratio", d->drive_gear_ratio, 0.0, 1e6, true, ""},
         {"steer_gear_ratio", d->steer_gear_ratio, 0.0, 1e6, true, ""},
         {"drive_encoder_ticks", d->drive_encoder_ticks, 1.0, 1e7, false, "ticks"},

@@ -83,8 +83,11 @@ typedef enum vcart_steer_law {
 } vcart_steer_law;
 
 /*
- * The control model and limits of one cart. Start from vcart_default_def()
- * (the MARIE cart) or sim_vcart_def_from_type().
+ * The control model and limits of one cart. The cart's numbers are not the
+ * virtual cart's to choose: they come from the cart's description, for the
+ * simulator a robot type (sim_vcart_def_from_type(); sim_vcart_default_def()
+ * for the MARIE cart). Values in parentheses are the MARIE cart's; those
+ * marked "own" are the software's settings that vcart_base_def() gives.
  */
 typedef struct vcart_def {
     /* Geometry the control model believes. */
@@ -95,8 +98,9 @@ typedef struct vcart_def {
     double steer_arm_length; /* m, kingpin to tie-rod joint (0.07) */
     double steer_arm_angle;  /* rad, arm inclination inward from straight back
                                 (atan(kingpin_track / 2 / wheelbase) = 18.7 deg) */
-    vcart_knuckle steer_knuckle; /* knuckle the steering motor turns (left) */
-    vcart_steer_law steer_law;   /* driven knuckle angle for a curvature (balanced) */
+    vcart_knuckle steer_knuckle; /* knuckle the steering motor turns (own: left) */
+    vcart_steer_law steer_law;   /* driven knuckle angle for a curvature (own:
+                                    balanced) */
     double max_knuckle_angle;/* rad, mechanical stop of the driven knuckle (45 deg) */
 
     /* Drive train and encoders. */
@@ -105,11 +109,11 @@ typedef struct vcart_def {
     int drive_encoder_ticks; /* counts per drive motor revolution (2000) */
     int steer_encoder_ticks; /* counts per steering motor revolution (2000) */
     int32_t steer_zero;      /* ticks of the steering encoder with the wheels
-                                straight (0) */
+                                straight (own: 0) */
     int axis[VCART_AXES];    /* PMC axis of the left drive, right drive and
-                                steering motor (0, 1, 2) */
+                                steering motor (own: 0, 1, 2) */
     int polarity[VCART_AXES];/* +1, or -1 where positive ticks move the wheel
-                                backward / turn the knuckle right (+1, +1, +1) */
+                                backward / turn the knuckle right (own: +1, +1, +1) */
 
     /* Control cycle and limits. */
     double control_rate;       /* Hz, control cycle rate (100) */
@@ -123,19 +127,23 @@ typedef struct vcart_def {
                                   max_steer_rate / wheelbase */
     double following_error;    /* m, desired-versus-actual wheel travel that
                                   stops the cart (0.10) */
-    double steer_following_error; /* rad, the same for the driven knuckle (0.10) */
+    double steer_following_error; /* rad, the same for the driven knuckle (own: 0.10) */
 
     /* What vcart_create() loads into the board. */
-    bool configure_board;      /* load the filters and error limit below (true) */
-    pmc_filter filter[VCART_AXES]; /* PID of each axis ({40, 2, 300, 2000, 256 us}
-                                      drives, {60, 1, 400, 2000, 256 us} steering) */
+    bool configure_board;      /* load the filters and error limit below (own: true) */
+    pmc_filter filter[VCART_AXES]; /* PID of each axis ({160, 2, 200, 1000, 1024 us}
+                                      drives, {200, 1, 600, 1000, 256 us} steering) */
     int32_t board_error_limit; /* ticks, the LM628's own excessive-error limit,
                                   with motor off, a backstop; 0 leaves the
                                   board's setting (2000) */
 } vcart_def;
 
-/* The MARIE cart's control model (the values in the comments above). */
-vcart_def vcart_default_def(void);
+/*
+ * The software's own settings (those marked "own" above), every field that
+ * describes the cart zero: fill those from the cart's description before
+ * vcart_create(), which refuses a zero wheelbase.
+ */
+vcart_def vcart_base_def(void);
 
 /* 0 if d describes a usable cart; else -1 naming the field and its range in err. */
 int vcart_check_def(const vcart_def *d, char *err, size_t errlen);
@@ -309,5 +317,33 @@ void vcart_set_callback(vcart *vc, vcart_callback fn, void *ctx);
  * four-bar linkage (arms and tie rod) follows. -1 if the linkage cannot reach.
  */
 int vcart_knuckle_angles(const vcart_def *d, double curvature, double *left, double *right);
+
+/*
+ * Snapshots: the whole state of a cart saved and put back, for branching a
+ * simulated run (the simulation saves its plant, its boards and its carts
+ * together, and restores them together). A real cart has no use for them.
+ * Saved: the control model and the limits worked out from it, the last
+ * cycle's time, the segment and its plan, the commanded state now and one
+ * period ahead, the dead reckoning and the last encoder readings, latched
+ * exceptions and bumper inputs, the event queue and its count of lost
+ * events. Not saved: the board and the callback, which stay the restored
+ * cart's own; restoring commands nothing to the board (restore it too).
+ */
+typedef struct vcart_snapshot vcart_snapshot;
+
+/* Saves the state of vc (about 15 kB, most of it the event queue); NULL
+   when out of memory. Free it with vcart_snapshot_free(). */
+vcart_snapshot *vcart_save(const vcart *vc);
+
+/*
+ * Puts vc in the state of snap, control model included. Returns VCART_OK,
+ * or VCART_E_INVALID with a message in err and vc unchanged when vc's board
+ * samples at another period than the saved cart's did or lacks one of its
+ * axes.
+ */
+int vcart_restore(vcart *vc, const vcart_snapshot *snap, char *err, size_t errlen);
+
+/* Frees a snapshot; safe on NULL. */
+void vcart_snapshot_free(vcart_snapshot *snap);
 
 #endif

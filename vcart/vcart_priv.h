@@ -7,6 +7,9 @@
 
 #include "vcart.h"
 
+/* Radians per degree. */
+#define VCART_DEG (M_PI / 180.0)
+
 #define VCART_QUEUE 64
 #define VCART_PHASES 4
 

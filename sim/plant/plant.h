@@ -153,4 +153,33 @@ int plant_place(plant_world *p, int robot, double x, double y, double yaw);
 /* Number of robots in the plant (those of the world, in its order). */
 int plant_robot_count(const plant_world *p);
 
+/*
+ * The state of a plant between two steps, for branching a run: every
+ * chassis body's position, orientation, velocities and force accumulators
+ * bit for bit; the motors' currents and the inputs set so far for the
+ * coming step; the wheels' spins, angles, friction state and last floor
+ * forces; the steering's angles, rates and friction state; bumpers,
+ * encoders, the step count (the time), the plant's own ODE random stream
+ * and a blow-up. Restored into the plant it came from, or into another
+ * plant of a world of the same name, robots and obstacles stepping the same
+ * dt, the plant goes on as the saved one did: the same inputs give
+ * bit-identical states. The parameters are not in it (plant_def, overrides,
+ * the world itself): a plant built with others goes on with its own.
+ */
+typedef struct plant_snapshot plant_snapshot;
+
+/* Saves the state of p (about 800 bytes per robot); NULL when out of
+   memory. Free it with plant_snapshot_free(). */
+plant_snapshot *plant_save(const plant_world *p);
+
+/*
+ * Puts p in the state of snap. Returns 0, or -1 with a message in err and p
+ * unchanged when snap was taken in another world (name), with another number
+ * of robots or obstacles, other robot names or another step length.
+ */
+int plant_restore(plant_world *p, const plant_snapshot *snap, char *err, size_t errlen);
+
+/* Frees a snapshot; safe on NULL. */
+void plant_snapshot_free(plant_snapshot *snap);
+
 #endif

@@ -3,7 +3,9 @@
  *
  * world_robot_type_default() is the MARIE cart of worlds/robots/marie.yaml
  * (without its sensors); every field a robot-type file leaves out keeps the
- * value given here. The PID tuning of the PMC lives only here.
+ * value given here. Every number of the MARIE cart lives only here: the
+ * plant's, the PID tuning of the PMC, and the control model and limits the
+ * virtual cart is given (sim_vcart_def_from_type(), docs/vcart.md).
  */
 #include <math.h>
 #include <stdio.h>
@@ -11,8 +13,6 @@
 #include <string.h>
 
 #include "world.h"
-
-#define DEG (M_PI / 180.0)
 
 /* Names of the sensor kinds as written in robot-type files. */
 static const char *const kind_names[WORLD_SENSOR_KINDS] = {
@@ -98,7 +98,7 @@ void world_robot_type_default(world_robot_type *t)
         .knuckle_offset = 0.03,
         .steer_arm_length = 0.07,
         .steer_arm_angle = arm_angle,
-        .max_steer_angle = 45.0 * DEG,
+        .max_steer_angle = 45.0 * WORLD_DEG,
         .mass = 60.0,
         .com = {0.25, 0.0},
         .com_height = 0.25,
@@ -129,7 +129,7 @@ void world_robot_type_default(world_robot_type *t)
         .control_rate = 100.0,
         .max_speed = 1.5,
         .max_acceleration = 1.0,
-        .max_curvature = tan(35.0 * DEG) / wheelbase,
+        .max_curvature = tan(35.0 * WORLD_DEG) / wheelbase,
         .max_curvature_rate = 2.0,
         .max_steer_rate = 1.0,
         .following_error = 0.10,
@@ -153,7 +153,7 @@ void world_sensor_default(world_sensor_def *d, world_sensor_kind kind)
         break;
     case WORLD_SENSOR_LASER:
         d->rate = 10.0;
-        d->u.laser = (world_laser_def){.fov = 180.0 * DEG, .beams = 361,
+        d->u.laser = (world_laser_def){.fov = 180.0 * WORLD_DEG, .beams = 361,
                                      .min_range = 0.05, .max_range = 20.0,
                                      .range_noise = 0.01,
                                      .intensity_threshold = 1e-3};

@@ -19,6 +19,10 @@
 #define WORLD_NAME_MAX 64   /* longest name, including the terminating NUL */
 #define WORLD_PATH_MAX 1024 /* longest file path kept in a description */
 
+/* Radians per degree, for the angles world, robot-type and scenario files
+   give in degrees (M_PI / 180, spelled out: this header needs no M_PI). */
+#define WORLD_DEG (3.14159265358979323846 / 180.0)
+
 /* A point or vector in the plane, metres. */
 typedef struct world_vec2 {
     double x, y;
@@ -284,6 +288,24 @@ int world_load(const char *path, world_db *out, char *err, size_t errlen);
 int world_robot_type_load(const char *path, world_robot_type *out, char *err,
                         size_t errlen);
 
+/*
+ * The installed data folder (the package's worlds and robots/,
+ * PREFIX/share/marie/worlds), found at run time from where this library is:
+ * beside its shared object (LIBDIR/../share/marie/worlds) or, linked into a
+ * program, beside the program (BINDIR/../share/marie/worlds, through
+ * /proc/self/exe); a build tree has the same layout. No path is compiled
+ * in. Writes the canonical folder into out: 0; -1 with the folders tried in err.
+ */
+int world_data_dir(char *out, size_t outlen, char *err, size_t errlen);
+
+/*
+ * Finds a data file by its relative name ("hall.yaml", "robots/marie.yaml"):
+ * in each folder of the environment variable MARIE_PATH (colon-separated,
+ * in order), then in world_data_dir(). Writes the first readable file's
+ * path into out: 0. Otherwise -1 with every place looked at in err.
+ */
+int world_find_data(const char *name, char *out, size_t outlen, char *err, size_t errlen);
+
 /* Frees everything a loaded or built world owns; safe on a zeroed world. */
 void world_free(world_db *w);
 
@@ -334,6 +356,25 @@ bool world_polygon_self_intersects(const world_vec2 *v, int n);
 
 /* True if the interiors of two polygons overlap (edges cross or one contains the other). */
 bool world_polygons_overlap(const world_vec2 *a, int na, const world_vec2 *b, int nb);
+
+/* Why a pose is no place for a robot (world_place_check). */
+typedef struct world_place_conflict {
+    int obstacle;   /* index of an obstacle the outline overlaps, or -1 */
+    int robot;      /* index of a robot the outline overlaps, or -1 */
+    bool off_floor; /* the outline reaches outside the floor's extent */
+} world_place_conflict;
+
+/*
+ * Whether robot `robot` can stand at x, y (m) heading yaw (rad): its type's
+ * outline inside the floor's extent, overlapping no obstacle and none of
+ * robots 0..nothers-1 (itself excepted) whose heights meet its own. Those
+ * robots stand at poses[j] = {x, y, yaw}, or at their world poses when
+ * poses is NULL. Returns 0 when the place is free, 1 when it is not (*why,
+ * if not NULL, says what is in the way: the first conflict found, floor,
+ * then obstacles, then robots), -1 for a bad argument or out of memory.
+ */
+int world_place_check(const world_db *w, int robot, double x, double y, double yaw,
+                      const double (*poses)[3], int nothers, world_place_conflict *why);
 
 /* --- mesh builder ---------------------------------------------------------- */
 

@@ -11,14 +11,6 @@
 
 #include "world_load_priv.h"
 
-#ifndef MARIE_SOURCE_WORLDS
-#define MARIE_SOURCE_WORLDS ""
-#endif
-#ifndef MARIE_INSTALLED_WORLDS
-#define MARIE_INSTALLED_WORLDS ""
-#endif
-
-#define DEG (M_PI / 180.0)
 #define BIG HUGE_VAL
 
 /* What the world reader carries besides the document. */
@@ -106,7 +98,7 @@ static int read_grid(loader *L, const yaml_node *m, world_grid *g)
         return yaml_error(doc, m, "floor grid: missing required field 'spacing' (m)");
     if (yaml_opt_number(doc, m, "spacing", 0, BIG, true, 1, &g->spacing) ||
         yaml_opt_number(doc, m, "line_width", 0, BIG, true, 1, &g->line_width) ||
-        yaml_opt_number(doc, m, "orientation", -360, 360, false, DEG, &g->orientation))
+        yaml_opt_number(doc, m, "orientation", -360, 360, false, WORLD_DEG, &g->orientation))
         return -1;
     if (!(g->line_width < g->spacing))
         return yaml_error(doc, yaml_get(m, "line_width") ? yaml_get(m, "line_width") : m,
@@ -298,43 +290,50 @@ static void join(char *out, const char *a, const char *b, const char *c, const c
     }
 }
 
+/* Writes the canonical path of file into out: a type is identified by it however it was named. */
+static void canonical(const char *file, char *out)
+{
+    char real[PATH_MAX];
+    if (!realpath(file, real) || strlen(real) >= WORLD_PATH_MAX)
+        join(out, file, "", "", "");
+    else
+        join(out, real, "", "", "");
+}
+
 /*
  * Finds the file of robot type `ref` (see docs/worlds.md for the search
  * order) and writes its canonical path. 0, or -1 with the error at node n.
  */
 static int find_type_file(loader *L, const yaml_node *n, const char *ref, char *out)
 {
-    char cand[3][WORLD_PATH_MAX];
-    int ncand = 0;
+    char cand[WORLD_PATH_MAX];
     size_t len = strlen(ref);
     if (strchr(ref, '/') || (len > 5 && !strcmp(ref + len - 5, ".yaml"))) {
         if (ref[0] == '/')
-            join(cand[ncand++], ref, "", "", "");
+            join(cand, ref, "", "", "");
         else
-            join(cand[ncand++], L->dir, "/", ref, "");
-    } else {
-        join(cand[ncand++], L->dir, "/robots/", ref, ".yaml");
-        if (MARIE_SOURCE_WORLDS[0])
-            join(cand[ncand++], MARIE_SOURCE_WORLDS, "/robots/", ref, ".yaml");
-        if (MARIE_INSTALLED_WORLDS[0])
-            join(cand[ncand++], MARIE_INSTALLED_WORLDS, "/robots/", ref, ".yaml");
-    }
-    for (int i = 0; i < ncand; i++)
-        if (readable(cand[i])) {
-            /* The canonical path identifies a type however it was named. */
-            char real[PATH_MAX];
-            if (!realpath(cand[i], real) || strlen(real) >= WORLD_PATH_MAX)
-                join(out, cand[i], "", "", "");
-            else
-                join(out, real, "", "", "");
+            join(cand, L->dir, "/", ref, "");
+        if (readable(cand)) {
+            canonical(cand, out);
             return 0;
         }
-    char looked[3 * WORLD_PATH_MAX + 16] = "";
-    size_t used = 0;
-    for (int i = 0; i < ncand && used < sizeof looked; i++)
-        used += (size_t)snprintf(looked + used, sizeof looked - used, "%s%s", i ? ", " : "",
-                                 cand[i]);
-    return yaml_error(L->doc, n, "unknown robot type '%s': no file at %s", ref, looked);
+        return yaml_error(L->doc, n, "unknown robot type '%s': no file at %s", ref,
+                          cand[0] ? cand : "(path too long)");
+    }
+    /* A name: beside the world, then MARIE_PATH, then the data folder. */
+    join(cand, L->dir, "/robots/", ref, ".yaml");
+    if (readable(cand)) {
+        canonical(cand, out);
+        return 0;
+    }
+    char name[WORLD_PATH_MAX], found[WORLD_PATH_MAX], looked[4096];
+    join(name, "robots/", ref, ".yaml", "");
+    if (!world_search_data(name, found, sizeof found, looked, sizeof looked)) {
+        canonical(found, out);
+        return 0;
+    }
+    return yaml_error(L->doc, n, "unknown robot type '%s': no file at %s (beside the world), "
+                                 "in %s", ref, cand[0] ? cand : "(path too long)", looked);
 }
 
 /* Index of the robot type named by node n, loading its file on first use. */
@@ -471,7 +470,7 @@ static int read_robots(loader *L, const yaml_node *s)
             return -1;
         r->x = pose[0];
         r->y = pose[1];
-        r->yaw = pose[2] * DEG;
+        r->yaw = pose[2] * WORLD_DEG;
         w->nrobots = i + 1;
         if (check_placement(L, pn, i))
             return -1;

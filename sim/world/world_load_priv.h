@@ -16,4 +16,10 @@ int world_load_sensors(yaml_doc *doc, const yaml_node *root, world_robot_type *t
 /* Reads a polygon: at least 3 [x, y] pairs, simple; returns it counter-clockwise. */
 int world_yaml_polygon(yaml_doc *doc, const yaml_node *n, const char *field, world_polygon *out);
 
+/*
+ * world_find_data() for the loader: on failure, looked holds the places
+ * tried, "MARIE_PATH (A, B) or the data folder (C)", for a longer message.
+ */
+int world_search_data(const char *name, char *out, size_t outlen, char *looked, size_t lookedlen);
+
 #endif

@@ -12,7 +12,6 @@
 #include "world_load_priv.h"
 #include "yaml_doc.h"
 
-#define DEG (M_PI / 180.0)
 #define BIG HUGE_VAL
 #define D(type, field) offsetof(type, field), 'd'
 #define I(type, field) offsetof(type, field), 'i'
@@ -29,8 +28,8 @@ static const yaml_field chassis_fields[] = {
     {"front_wheel_mass", D(world_chassis_def, front_wheel_mass), 0, BIG, true, 1},
     {"knuckle_offset", D(world_chassis_def, knuckle_offset), 0, BIG, false, 1},
     {"steer_arm_length", D(world_chassis_def, steer_arm_length), 0, BIG, true, 1},
-    {"steer_arm_angle", D(world_chassis_def, steer_arm_angle), -89, 89, false, DEG},
-    {"max_steer_angle", D(world_chassis_def, max_steer_angle), 0, 89, true, DEG},
+    {"steer_arm_angle", D(world_chassis_def, steer_arm_angle), -89, 89, false, WORLD_DEG},
+    {"max_steer_angle", D(world_chassis_def, max_steer_angle), 0, 89, true, WORLD_DEG},
     {"mass", D(world_chassis_def, mass), 0, BIG, true, 1},
     {"com_height", D(world_chassis_def, com_height), 0, BIG, false, 1},
     {NULL, 0, 0, 0, 0, false, 0},
@@ -67,7 +66,7 @@ static const yaml_field model_fields[] = {
     {"kingpin_track", D(world_control_model_def, kingpin_track), 0, BIG, true, 1},
     {"wheel_radius", D(world_control_model_def, wheel_radius), 0, BIG, true, 1},
     {"steer_arm_length", D(world_control_model_def, steer_arm_length), 0, BIG, true, 1},
-    {"steer_arm_angle", D(world_control_model_def, steer_arm_angle), -89, 89, false, DEG},
+    {"steer_arm_angle", D(world_control_model_def, steer_arm_angle), -89, 89, false, WORLD_DEG},
     {"drive_gear_ratio", D(world_control_model_def, drive_gear_ratio), 1, BIG, false, 1},
     {"steer_gear_ratio", D(world_control_model_def, steer_gear_ratio), 1, BIG, false, 1},
     {"drive_encoder_ticks", I(world_control_model_def, drive_encoder_ticks), 1, 1 << 24, false, 1},
@@ -77,7 +76,7 @@ static const yaml_field model_fields[] = {
     {"max_acceleration", D(world_control_model_def, max_acceleration), 0, BIG, true, 1},
     {"max_curvature", D(world_control_model_def, max_curvature), 0, BIG, true, 1},
     {"max_curvature_rate", D(world_control_model_def, max_curvature_rate), 0, BIG, true, 1},
-    {"max_steer_rate", D(world_control_model_def, max_steer_rate), 0, BIG, true, DEG},
+    {"max_steer_rate", D(world_control_model_def, max_steer_rate), 0, BIG, true, WORLD_DEG},
     {"following_error", D(world_control_model_def, following_error), 0, BIG, true, 1},
     {NULL, 0, 0, 0, 0, false, 0},
 };
@@ -173,7 +172,7 @@ static void model_follow_plant(world_robot_type *t, const yaml_node *model)
     FOLLOW(drive_encoder_ticks, t->drive_motor.encoder_ticks);
     FOLLOW(steer_encoder_ticks, t->steer_motor.encoder_ticks);
     /* 40 degrees of bicycle steering: inside the 45-degree knuckle stop. */
-    FOLLOW(max_curvature, tan(35.0 * DEG) / c->wheelbase);
+    FOLLOW(max_curvature, tan(35.0 * WORLD_DEG) / c->wheelbase);
 #undef FOLLOW
 }
 

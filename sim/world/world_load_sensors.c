@@ -10,7 +10,6 @@
 
 #include "world_load_priv.h"
 
-#define DEG (M_PI / 180.0)
 #define BIG HUGE_VAL
 #define D(field) offsetof(world_sensor_def, field), 'd'
 #define I(field) offsetof(world_sensor_def, field), 'i'
@@ -23,7 +22,7 @@ static const yaml_field ideal_fields[] = {
 };
 
 static const yaml_field laser_fields[] = {
-    {"fov", D(u.laser.fov), 0, 360, true, DEG},
+    {"fov", D(u.laser.fov), 0, 360, true, WORLD_DEG},
     {"beams", I(u.laser.beams), 1, 100000, false, 1},
     {"min_range", D(u.laser.min_range), 0, BIG, false, 1},
     {"max_range", D(u.laser.max_range), 0, BIG, true, 1},
@@ -152,7 +151,7 @@ static int read_sensor(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
     snprintf(what, sizeof what, "%s sensor '%s'", type->text, d.name);
     const char *const *extra = kind == WORLD_SENSOR_COLLISION ? collision_keys : common_keys;
     if (yaml_read_fields(doc, m, what, kind_fields[kind], &d, extra) ||
-        yaml_opt_number(doc, m, "pitch", -90, 90, false, DEG, &d.pitch) ||
+        yaml_opt_number(doc, m, "pitch", -90, 90, false, WORLD_DEG, &d.pitch) ||
         yaml_opt_number(doc, m, "rate", 0, BIG, true, 1, &d.rate))
         return -1;
     const yaml_node *n;
@@ -163,7 +162,7 @@ static int read_sensor(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
         d.x = pose[0];
         d.y = pose[1];
         d.z = pose[2];
-        d.yaw = pose[3] * DEG;
+        d.yaw = pose[3] * WORLD_DEG;
         if (d.z < 0.0)
             return yaml_error(doc, n->item[2], "sensor '%s': mount height z must be >= 0 m, "
                                                "got %g", d.name, d.z);
@@ -212,7 +211,7 @@ static int read_ring(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
     if (yaml_opt_int(doc, m, "count", 1, 999, &count) ||
         yaml_opt_int(doc, m, "groups", 1, count, &groups) ||
         yaml_opt_number(doc, m, "z", 0, BIG, false, 1, &z) ||
-        yaml_opt_number(doc, m, "yaw", -360, 360, false, DEG, &yaw0) ||
+        yaml_opt_number(doc, m, "yaw", -360, 360, false, WORLD_DEG, &yaw0) ||
         yaml_opt_number(doc, m, "radius", 0, BIG, true, 1, &radius))
         return -1;
     /* Default centre: the middle of the shape's bounding box. */
@@ -237,7 +236,7 @@ static int read_ring(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
     world_sensor_def base;
     world_sensor_default(&base, WORLD_SENSOR_SONAR);
     if (yaml_opt_number(doc, m, "rate", 0, BIG, true, 1, &base.rate) ||
-        yaml_opt_number(doc, m, "pitch", -90, 90, false, DEG, &base.pitch))
+        yaml_opt_number(doc, m, "pitch", -90, 90, false, WORLD_DEG, &base.pitch))
         return -1;
     if ((n = yaml_get(m, "params"))) {
         if (yaml_read_fields(doc, n, "sonar_ring params", sonar_fields, &base, NULL))

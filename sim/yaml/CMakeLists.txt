@@ -2,5 +2,6 @@
 # column, and typed field readers.
 marie_add_library(yaml
   SOURCES yaml_doc.c yaml_fields.c
-  PUBLIC ${MATH_LIBRARY}
+  HEADERS yaml_doc.h
+  PUBLIC m
   PRIVATE PkgConfig::FYAML)

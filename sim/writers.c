@@ -1,0 +1,584 @@
+/*
+ * writers.c - the writers of `marie run`: log.csv, events.csv,
+ * sensors.jsonl, path.png and the frames (docs/scenario.md describes every
+ * column and key). Each reads the instance through sim.h alone.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "render.h"
+#include "sim_priv.h"
+
+/* Opens path for writing with a large stdio buffer (see sim_out_buffer). */
+static FILE *open_out(const char *path, size_t bufsize, char **buf, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
+        return NULL;
+    }
+    *buf = bufsize ? sim_out_buffer(f, bufsize) : NULL;
+    return f;
+}
+
+static int close_out(FILE **f, char **buf, const char *path, char *err, size_t errlen)
+{
+    int rc = 0;
+    if (*f && fclose(*f)) {
+        snprintf(err, errlen, "%s: write failed: %s", path, strerror(errno));
+        rc = -1;
+    }
+    *f = NULL;
+    free(*buf);
+    *buf = NULL;
+    return rc;
+}
+
+/* --- log.csv ------------------------------------------------------------------ */
+
+static const char log_header[] =
+    "t,robot,x,y,theta,est_x,est_y,est_theta,v,omega,cmd_v,cmd_curvature,"
+    "steer_left,steer_right,w_rl,w_rr,w_fl,w_fr,u_left,u_right,u_steer,"
+    "i_left,i_right,i_steer,slip_rl,slip_rr,slip_fl,slip_fr,"
+    "bumper_front,bumper_rear,bumper_left,bumper_right,exceptions\n";
+
+typedef struct log_writer {
+    FILE *f;
+    char *buf;
+    char path[4096];
+} log_writer;
+
+/* The cart's part of a row: NaN once it is detached. */
+static void cart_view(sim_instance *s, int i, vcart_pose *est, vcart_pose *ref, vcart_state *vs)
+{
+    vcart *vc = sim_robot_vcart(s, i);
+    if (vc) {
+        vcart_estimate(vc, est);
+        vcart_reference(vc, ref);
+        vcart_get_state(vc, vs);
+        return;
+    }
+    *est = (vcart_pose){.x = NAN, .y = NAN, .theta = NAN};
+    *ref = *est;
+    *vs = (vcart_state){.speed = NAN, .curvature = NAN};
+}
+
+static int log_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
+{
+    (void)err;
+    (void)errlen;
+    log_writer *lw = ctx;
+    FILE *f = lw->f;
+    double t = sim_time(s);
+    for (int i = 0; i < sim_robot_count(s); i++) {
+        sim_truth tr;
+        vcart_pose est, ref;
+        vcart_state vs;
+        sim_robot_truth(s, i, &tr);
+        const plant_robot_state *st = &tr.state;
+        cart_view(s, i, &est, &ref, &vs);
+        char num[64];
+        sim_format_fixed(num, sizeof num, t, 6);
+        fputs(num, f);
+        fputc(',', f);
+        sim_csv_field(f, sim_robot_name(s, i));
+        const double six[] = {st->x, st->y, st->yaw, est.x, est.y, est.theta, st->v, st->omega,
+                              vs.speed, vs.curvature, st->steer_left, st->steer_right};
+        const double five[] = {st->wheel_speed[0], st->wheel_speed[1], st->wheel_speed[2],
+                               st->wheel_speed[3], st->motor_output[0], st->motor_output[1],
+                               st->motor_output[2], st->motor_current[0], st->motor_current[1],
+                               st->motor_current[2], st->slip[0], st->slip[1], st->slip[2],
+                               st->slip[3]};
+        /* Columns in the order of log_header: 12 with six decimals, 14 with five. */
+        for (size_t k = 0; k < sizeof six / sizeof six[0]; k++) {
+            num[0] = ',';
+            fwrite(num, 1, 1 + (size_t)sim_format_fixed(num + 1, sizeof num - 1, six[k], 6), f);
+        }
+        for (size_t k = 0; k < sizeof five / sizeof five[0]; k++) {
+            num[0] = ',';
+            fwrite(num, 1, 1 + (size_t)sim_format_fixed(num + 1, sizeof num - 1, five[k], 5), f);
+        }
+        for (int z = 0; z < WORLD_ZONES; z++)
+            fputs(st->bumper[z] ? ",1" : ",0", f);
+        fprintf(f, ",%u\n", vs.exceptions);
+    }
+    return 0;
+}
+
+static int log_close(void *ctx, sim_instance *s, char *err, size_t errlen)
+{
+    (void)s;
+    log_writer *lw = ctx;
+    return close_out(&lw->f, &lw->buf, lw->path, err, errlen);
+}
+
+static void log_free(void *ctx)
+{
+    log_writer *lw = ctx;
+    if (lw->f)
+        fclose(lw->f);
+    free(lw->buf);
+    free(lw);
+}
+
+sim_writer *sim_writer_log(const char *path, double rate, char *err, size_t errlen)
+{
+    if (!path || !isfinite(rate) || !(rate > 0)) {
+        snprintf(err, errlen, "log: a path and a rate > 0 Hz are needed");
+        return NULL;
+    }
+    log_writer *lw = calloc(1, sizeof *lw);
+    if (!lw) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    snprintf(lw->path, sizeof lw->path, "%s", path);
+    if (!(lw->f = open_out(path, (size_t)1 << 16, &lw->buf, err, errlen))) {
+        free(lw);
+        return NULL;
+    }
+    fputs(log_header, lw->f);
+    sim_writer_def d = {.name = "log.csv", .ctx = lw, .rate = rate, .on_sample = log_sample,
+                        .on_close = log_close, .on_free = log_free};
+    sim_writer *wr = sim_writer_create(&d);
+    if (!wr) {
+        snprintf(err, errlen, "out of memory");
+        log_free(lw);
+    }
+    return wr;
+}
+
+/* --- events.csv --------------------------------------------------------------- */
+
+typedef struct events_writer {
+    FILE *f;
+    char path[4096];
+} events_writer;
+
+static int events_event(void *ctx, sim_instance *s, const sim_event *ev, char *err,
+                        size_t errlen)
+{
+    (void)err;
+    (void)errlen;
+    events_writer *ew = ctx;
+    fprintf(ew->f, "%.6f,", ev->t);
+    sim_csv_field(ew->f, ev->robot < 0 ? "" : sim_robot_name(s, ev->robot));
+    fputc(',', ew->f);
+    sim_csv_field(ew->f, ev->kind);
+    fputc(',', ew->f);
+    sim_csv_field(ew->f, ev->detail);
+    fputc('\n', ew->f);
+    return 0;
+}
+
+static int events_close(void *ctx, sim_instance *s, char *err, size_t errlen)
+{
+    (void)s;
+    events_writer *ew = ctx;
+    char *none = NULL;
+    return close_out(&ew->f, &none, ew->path, err, errlen);
+}
+
+static void events_free(void *ctx)
+{
+    events_writer *ew = ctx;
+    if (ew->f)
+        fclose(ew->f);
+    free(ew);
+}
+
+sim_writer *sim_writer_events(const char *path, char *err, size_t errlen)
+{
+    if (!path) {
+        snprintf(err, errlen, "events: no path");
+        return NULL;
+    }
+    events_writer *ew = calloc(1, sizeof *ew);
+    char *none = NULL;
+    if (!ew || !(ew->f = open_out(path, 0, &none, err, errlen))) {
+        if (!ew)
+            snprintf(err, errlen, "out of memory");
+        free(ew);
+        return NULL;
+    }
+    snprintf(ew->path, sizeof ew->path, "%s", path);
+    fputs("t,robot,event,detail\n", ew->f);
+    sim_writer_def d = {.name = "events.csv", .ctx = ew, .on_event = events_event,
+                        .on_close = events_close, .on_free = events_free};
+    sim_writer *wr = sim_writer_create(&d);
+    if (!wr) {
+        snprintf(err, errlen, "out of memory");
+        events_free(ew);
+    }
+    return wr;
+}
+
+/* --- sensors.jsonl ------------------------------------------------------------ */
+
+typedef struct sensors_writer {
+    FILE *f;
+    char *buf;
+    char path[4096];
+    bool echoes;
+    int nfilter;
+    char (*filter)[2 * WORLD_NAME_MAX + 2];
+    char *json;
+    size_t json_len;
+} sensors_writer;
+
+static bool sensor_wanted(const sensors_writer *sw, sim_instance *s, const sensors_reading *r)
+{
+    if (sw->nfilter == 0)
+        return true;
+    const world_sensor_def *d = sensors_def(sim_sensors(s), r->robot, r->sensor);
+    if (!d)
+        return false;
+    char name[2 * WORLD_NAME_MAX + 2];
+    snprintf(name, sizeof name, "%s/%s", sim_robot_name(s, r->robot), d->name);
+    for (int f = 0; f < sw->nfilter; f++)
+        if (!strcmp(name, sw->filter[f]))
+            return true;
+    return false;
+}
+
+static int sensors_reading_out(void *ctx, sim_instance *s, const sensors_reading *r, char *err,
+                               size_t errlen)
+{
+    sensors_writer *sw = ctx;
+    if (!sensor_wanted(sw, s, r))
+        return 0;
+    int n = sensors_reading_json_grow(sim_sensors(s), r, sw->echoes, &sw->json, &sw->json_len);
+    if (n < 0) {
+        snprintf(err, errlen, "out of memory for sensors.jsonl");
+        return -1;
+    }
+    fwrite(sw->json, 1, (size_t)n, sw->f);
+    fputc('\n', sw->f);
+    return 0;
+}
+
+static int sensors_close(void *ctx, sim_instance *s, char *err, size_t errlen)
+{
+    (void)s;
+    sensors_writer *sw = ctx;
+    return close_out(&sw->f, &sw->buf, sw->path, err, errlen);
+}
+
+static void sensors_free(void *ctx)
+{
+    sensors_writer *sw = ctx;
+    if (sw->f)
+        fclose(sw->f);
+    free(sw->buf);
+    free(sw->filter);
+    free(sw->json);
+    free(sw);
+}
+
+sim_writer *sim_writer_sensors(const char *path, int nfilter, const char *const *filter,
+                               bool echoes, char *err, size_t errlen)
+{
+    if (!path || nfilter < 0 || (nfilter > 0 && !filter)) {
+        snprintf(err, errlen, "sensors: a path (and a filter list for nfilter > 0) is needed");
+        return NULL;
+    }
+    sensors_writer *sw = calloc(1, sizeof *sw);
+    if (!sw)
+        goto nomem;
+    snprintf(sw->path, sizeof sw->path, "%s", path);
+    sw->echoes = echoes;
+    sw->json_len = 1 << 16;
+    sw->json = malloc(sw->json_len);
+    sw->filter = calloc((size_t)nfilter + 1, sizeof *sw->filter);
+    if (!sw->json || !sw->filter)
+        goto nomem;
+    sw->nfilter = nfilter;
+    for (int i = 0; i < nfilter; i++)
+        snprintf(sw->filter[i], sizeof sw->filter[i], "%s", filter[i]);
+    /* It grows by some 250 KiB per simulated second of the reference scenario. */
+    if (!(sw->f = open_out(path, (size_t)1 << 20, &sw->buf, err, errlen))) {
+        sensors_free(sw);
+        return NULL;
+    }
+    sim_writer_def d = {.name = "sensors.jsonl", .ctx = sw, .on_sensor = sensors_reading_out,
+                        .on_close = sensors_close, .on_free = sensors_free};
+    sim_writer *wr = sim_writer_create(&d);
+    if (wr)
+        return wr;
+nomem:
+    snprintf(err, errlen, "out of memory");
+    if (sw)
+        sensors_free(sw);
+    return NULL;
+}
+
+/* --- path.png ----------------------------------------------------------------- */
+
+typedef struct plot_writer {
+    char path[4096];
+    int n;
+    sim_path_series *truth, *est, *cmd;
+} plot_writer;
+
+static int plot_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
+{
+    plot_writer *pw = ctx;
+    int n = sim_robot_count(s);
+    if (n > pw->n) {
+        sim_path_series *a = realloc(pw->truth, sizeof *a * (size_t)n);
+        if (a)
+            pw->truth = a;
+        sim_path_series *b = realloc(pw->est, sizeof *b * (size_t)n);
+        if (b)
+            pw->est = b;
+        sim_path_series *c = realloc(pw->cmd, sizeof *c * (size_t)n);
+        if (c)
+            pw->cmd = c;
+        if (!a || !b || !c) {
+            snprintf(err, errlen, "out of memory for the path plot");
+            return -1;
+        }
+        for (int i = pw->n; i < n; i++)
+            pw->truth[i] = pw->est[i] = pw->cmd[i] = (sim_path_series){0};
+        pw->n = n;
+    }
+    for (int i = 0; i < n; i++) {
+        sim_truth tr;
+        vcart_pose est, ref;
+        vcart_state vs;
+        sim_robot_truth(s, i, &tr);
+        cart_view(s, i, &est, &ref, &vs);
+        if (sim_path_push(&pw->truth[i], tr.state.x, tr.state.y) ||
+            (isfinite(est.x) && sim_path_push(&pw->est[i], est.x, est.y)) ||
+            (isfinite(ref.x) && sim_path_push(&pw->cmd[i], ref.x, ref.y))) {
+            snprintf(err, errlen, "out of memory for the path plot");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static int plot_close(void *ctx, sim_instance *s, char *err, size_t errlen)
+{
+    plot_writer *pw = ctx;
+    if (!s)
+        return 0;
+    int n = sim_robot_count(s);
+    const char **names = calloc((size_t)n + 1, sizeof *names);
+    if (!names) {
+        snprintf(err, errlen, "out of memory for the path plot");
+        return -1;
+    }
+    for (int i = 0; i < n; i++)
+        names[i] = sim_robot_name(s, i);
+    sim_path_series none = {0};
+    sim_path_series *empty = NULL;
+    if (pw->n < n) {
+        /* Closed before its first sample: empty paths. */
+        empty = calloc((size_t)n, sizeof *empty);
+        if (!empty) {
+            free(names);
+            snprintf(err, errlen, "out of memory for the path plot");
+            return -1;
+        }
+    }
+    (void)none;
+    int rc = sim_plot_paths(pw->path, sim_world(s), n, names, empty ? empty : pw->truth,
+                            empty ? empty : pw->est, empty ? empty : pw->cmd, err, errlen);
+    free(empty);
+    free(names);
+    return rc ? -1 : 0;
+}
+
+static void plot_free(void *ctx)
+{
+    plot_writer *pw = ctx;
+    for (int i = 0; i < pw->n; i++) {
+        sim_path_free(&pw->truth[i]);
+        sim_path_free(&pw->est[i]);
+        sim_path_free(&pw->cmd[i]);
+    }
+    free(pw->truth);
+    free(pw->est);
+    free(pw->cmd);
+    free(pw);
+}
+
+sim_writer *sim_writer_plot(const char *path, double rate, char *err, size_t errlen)
+{
+    if (!path || !isfinite(rate) || !(rate > 0)) {
+        snprintf(err, errlen, "plot: a path and a rate > 0 Hz are needed");
+        return NULL;
+    }
+    plot_writer *pw = calloc(1, sizeof *pw);
+    if (!pw) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    snprintf(pw->path, sizeof pw->path, "%s", path);
+    sim_writer_def d = {.name = "path.png", .ctx = pw, .rate = rate, .on_sample = plot_sample,
+                        .on_close = plot_close, .on_free = plot_free};
+    sim_writer *wr = sim_writer_create(&d);
+    if (!wr) {
+        snprintf(err, errlen, "out of memory");
+        plot_free(pw);
+    }
+    return wr;
+}
+
+/* --- frames ------------------------------------------------------------------- */
+
+typedef struct frames_writer {
+    char dir[4096];
+    render_context *rc;
+    render_view view;
+    render_sequence *seq;
+    render_robot_state *rstate;
+    char (*exception)[32];     /* per robot: the exception latched, for the overlay */
+    int nrobots;
+    long frames;
+} frames_writer;
+
+static int frames_event(void *ctx, sim_instance *s, const sim_event *ev, char *err,
+                        size_t errlen)
+{
+    (void)s;
+    (void)err;
+    (void)errlen;
+    frames_writer *fw = ctx;
+    if (ev->robot >= 0 && ev->robot < fw->nrobots &&
+        (!strcmp(ev->kind, "bumper") || !strcmp(ev->kind, "following_error")))
+        snprintf(fw->exception[ev->robot], sizeof fw->exception[0], "%s", ev->kind);
+    return 0;
+}
+
+static int frames_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
+{
+    frames_writer *fw = ctx;
+    for (int i = 0; i < fw->nrobots; i++) {
+        sim_truth tr;
+        vcart_pose est, ref;
+        vcart_state vs;
+        sim_robot_truth(s, i, &tr);
+        cart_view(s, i, &est, &ref, &vs);
+        const plant_robot_state *st = &tr.state;
+        render_robot_state *rs = &fw->rstate[i];
+        rs->x = st->x;
+        rs->y = st->y;
+        rs->yaw = st->yaw;
+        rs->steer_left = st->steer_left;
+        rs->steer_right = st->steer_right;
+        memcpy(rs->wheel_angle, st->wheel_angle, sizeof rs->wheel_angle);
+        rs->speed = st->v;
+        rs->curvature = isfinite(vs.curvature) ? vs.curvature : 0;
+        if (!vs.exceptions)
+            fw->exception[i][0] = '\0';
+        rs->exception = fw->exception[i];
+    }
+    render_frame fr = {.t = sim_time(s), .nrobots = fw->nrobots, .robots = fw->rstate,
+                       .sensors = sim_sensors(s)};
+    char msg[512], path[4200];
+    snprintf(path, sizeof path, "%s/%06ld.png", fw->dir, fw->frames);
+    /* Drawn and written on the sequence's threads while the simulation goes on. */
+    if (render_sequence_draw(fw->seq, fw->rc, &fw->view, &fr, path, msg, sizeof msg)) {
+        snprintf(err, errlen, "frame %ld: %s", fw->frames, msg);
+        return -1;
+    }
+    fw->frames++;
+    return 0;
+}
+
+static int frames_close(void *ctx, sim_instance *s, char *err, size_t errlen)
+{
+    (void)s;
+    frames_writer *fw = ctx;
+    if (fw->seq && render_sequence_flush(fw->seq, err, errlen))
+        return -1;
+    return 0;
+}
+
+static void frames_free(void *ctx)
+{
+    frames_writer *fw = ctx;
+    render_sequence_destroy(fw->seq);
+    if (fw->rc)
+        render_destroy(fw->rc);
+    free(fw->rstate);
+    free(fw->exception);
+    free(fw);
+}
+
+sim_frames_def sim_frames_default_def(void)
+{
+    return (sim_frames_def){.dir = NULL, .rate = 10, .width = 640, .height = 480,
+                            .view = "top", .robot = 0, .gl = "osmesa", .has_eye = false};
+}
+
+sim_writer *sim_writer_frames(const sim_frames_def *def, const world_db *w, char *err,
+                              size_t errlen)
+{
+    if (!def || !def->dir || !w || !isfinite(def->rate) || !(def->rate > 0)) {
+        snprintf(err, errlen, "frames: a folder, a world and a rate > 0 Hz are needed");
+        return NULL;
+    }
+    frames_writer *fw = calloc(1, sizeof *fw);
+    if (!fw) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    snprintf(fw->dir, sizeof fw->dir, "%s", def->dir);
+    render_def rd = render_default_def();
+    rd.width = def->width;
+    rd.height = def->height;
+    render_view_kind kind;
+    if (render_gl_parse(def->gl ? def->gl : "osmesa", &rd.gl)) {
+        snprintf(err, errlen, "unknown GL backend '%s'", def->gl);
+        goto fail;
+    }
+    if (render_view_parse(def->view ? def->view : "top", &kind)) {
+        snprintf(err, errlen, "unknown view '%s'", def->view);
+        goto fail;
+    }
+    if (!(fw->rc = render_create(w, &rd, err, errlen)))
+        goto fail;
+    fw->view = render_default_view(w, kind);
+    if (def->robot >= 0 && def->robot < w->nrobots)
+        fw->view.robot = def->robot;
+    if (kind == RENDER_VIEW_FIXED && def->has_eye) {
+        memcpy(fw->view.eye, def->eye, sizeof fw->view.eye);
+        memcpy(fw->view.target, def->target, sizeof fw->view.target);
+    }
+    render_sequence_def sd = render_sequence_default_def();
+    sd.queue = render_sequence_queue_for(rd.width, rd.height);
+    if (!(fw->seq = render_sequence_create(&sd, err, errlen)))
+        goto fail;
+    fw->nrobots = w->nrobots;
+    fw->rstate = calloc((size_t)(w->nrobots ? w->nrobots : 1), sizeof *fw->rstate);
+    fw->exception = calloc((size_t)(w->nrobots ? w->nrobots : 1), sizeof *fw->exception);
+    if (!fw->rstate || !fw->exception) {
+        snprintf(err, errlen, "out of memory");
+        goto fail;
+    }
+    for (int i = 0; i < w->nrobots; i++)
+        fw->rstate[i] = render_robot_state_at_rest(w, i);
+    sim_writer_def d = {.name = "frames", .ctx = fw, .rate = def->rate,
+                        .on_sample = frames_sample, .on_event = frames_event,
+                        .on_close = frames_close, .on_free = frames_free};
+    sim_writer *wr = sim_writer_create(&d);
+    if (wr)
+        return wr;
+    snprintf(err, errlen, "out of memory");
+fail:
+    frames_free(fw);
+    return NULL;
+}
+
+long sim_writer_frames_count(const sim_writer *wr)
+{
+    if (!wr || wr->def.on_sample != frames_sample)
+        return 0;
+    return ((const frames_writer *)wr->def.ctx)->frames;
+}
