@@ -15,6 +15,9 @@ option(MARIE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehav
 # own, still builds; .ci/run and the commands of README.md turn it on.
 option(MARIE_WERROR "Treat warnings as errors" OFF)
 option(MARIE_TESTS "Build the cmocka test suites" ${PROJECT_IS_TOP_LEVEL})
+# The tree of the libFuzzer targets alone (tests/fuzz, docs/fuzzing.md),
+# with clang; the ctest fuzz_build of a plain tree configures one.
+option(MARIE_FUZZ "Build the libFuzzer targets (clang only) instead of the test suites" OFF)
 
 # Reproducible floating point: no fused multiply-add contraction, no fast-math.
 add_compile_options(-ffp-contract=off)
@@ -26,6 +29,16 @@ add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 add_compile_options(-ffile-prefix-map=${PROJECT_SOURCE_DIR}/= -ffile-prefix-map=${PROJECT_BINARY_DIR}/=)
 if(MARIE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MARIE_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "MARIE_FUZZ needs clang (-DCMAKE_C_COMPILER=clang), not ${CMAKE_C_COMPILER_ID}")
+  endif()
+  # libFuzzer's coverage in every object; the sanitizers turn memory errors,
+  # undefined behaviour and leaks into crashes.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -136,7 +149,9 @@ add_subdirectory(sim)
 add_subdirectory(tools)
 add_subdirectory(tools/package)
 
-if(MARIE_TESTS)
+if(MARIE_FUZZ)
+  add_subdirectory(tests/fuzz)
+elseif(MARIE_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()

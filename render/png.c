@@ -36,6 +36,8 @@ typedef struct png_io {
     unsigned char *data;   /* encoder output */
     size_t size, cap;
     FILE *f;               /* decoder input */
+    long long max_pixels;  /* decoder: the limit on width x height */
+    bool too_large;        /* decoder: refused for the limit */
 } png_io;
 
 static void on_error(png_structp png, png_const_charp msg)
@@ -245,6 +247,8 @@ int render_png_write(const char *path, const render_image *im, const render_png_
     free(data);
     if (fclose(f) != 0 || n != size) {
         snprintf(err, errlen, "cannot write %s: %s", path, strerror(werr ? werr : errno));
+        /* A broken image is no image: a full disk leaves none behind. */
+        remove(path);
         return -1;
     }
     return 0;
@@ -258,8 +262,27 @@ static int decode(png_structp png, png_infop info, png_io *io, render_image *out
         return -1;
     png_init_io(png, io->f);
     png_set_sig_bytes(png, 8);
+    /* libpng's own limit (a million pixels a side) would refuse some sizes
+       before ours, with another message: leave the size to the check below. */
+    png_set_user_limits(png, 0x7fffffffu, 0x7fffffffu);
+    /* Skip every ancillary chunk but tRNS unread: the pixels do not depend
+       on them (no gamma or colour management is applied), and libpng
+       allocates the length a text or ICC chunk declares, up to 2 GiB, before
+       it finds the file shorter (its limit on chunk memory, a "benign" error
+       on reading, only warns). */
+    png_set_keep_unknown_chunks(png, PNG_HANDLE_CHUNK_NEVER, NULL, -1);
     png_read_info(png, info);
     png_uint_32 w = png_get_image_width(png, info), h = png_get_image_height(png, info);
+    /* The size from the header, before anything of the image's size is allocated. */
+    if ((unsigned long long)w * h > (unsigned long long)io->max_pixels) {
+        char msg[160];
+        snprintf(msg, sizeof msg, "%lux%lu pixels (%llu) is more than the limit of %lld pixels",
+                 (unsigned long)w, (unsigned long)h, (unsigned long long)w * h, io->max_pixels);
+        io->too_large = true;
+        png_error(png, msg);
+    }
+    if (w > 65536 || h > 65536)
+        png_error(png, "image larger than 65536 pixels on a side");
     int type = png_get_color_type(png, info);
     /* Everything becomes 8-bit RGBA, then our native 0xAARRGGBB words. */
     png_set_expand(png);
@@ -277,8 +300,6 @@ static int decode(png_structp png, png_infop info, png_io *io, render_image *out
     png_read_update_info(png, info);
     if (png_get_rowbytes(png, info) != (size_t)w * 4)
         png_error(png, "unexpected row layout after conversion to RGBA");
-    if (w > 65536 || h > 65536)
-        png_error(png, "image larger than 65536 pixels on a side");
     if (render_image_alloc(out, (int)w, (int)h, io->err, io->errlen))
         png_error(png, "out of memory for the image");
     *rows = malloc(sizeof **rows * h);
@@ -293,7 +314,17 @@ static int decode(png_structp png, png_infop info, png_io *io, render_image *out
 
 int render_png_read(const char *path, render_image *out, char *err, size_t errlen)
 {
+    return render_png_read_max(path, RENDER_PNG_MAX_PIXELS_DEFAULT, out, err, errlen);
+}
+
+int render_png_read_max(const char *path, long long max_pixels, render_image *out, char *err,
+                        size_t errlen)
+{
     memset(out, 0, sizeof *out);
+    if (max_pixels < 1) {
+        snprintf(err, errlen, "%s: pixel limit %lld: must be at least 1", path, max_pixels);
+        return -1;
+    }
     FILE *f = fopen(path, "rb");
     if (!f) {
         snprintf(err, errlen, "cannot open %s: %s", path, strerror(errno));
@@ -306,7 +337,7 @@ int render_png_read(const char *path, render_image *out, char *err, size_t errle
         fclose(f);
         return -1;
     }
-    png_io io = {.err = err, .errlen = errlen, .what = path, .f = f};
+    png_io io = {.err = err, .errlen = errlen, .what = path, .f = f, .max_pixels = max_pixels};
     png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &io, on_error, on_warning);
     png_infop info = png ? png_create_info_struct(png) : NULL;
     if (!info) {
@@ -322,6 +353,8 @@ int render_png_read(const char *path, render_image *out, char *err, size_t errle
     fclose(f);
     if (rc) {
         render_image_free(out);
+        if (io.too_large)
+            return -2;
         /* libpng says "Read Error" when the file ends early; say it plainly. */
         if (strstr(err, "Read Error"))
             snprintf(err, errlen, "%s: truncated PNG (the file ends before the image data)", path);

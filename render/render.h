@@ -94,11 +94,30 @@ int render_png_write(const char *path, const render_image *im, const render_png_
                      char *err, size_t errlen);
 
 /*
+ * The pixel limit of render_png_read(): 2^26 = 67108864 pixels (8192 x 8192,
+ * 256 MiB as RGBA words), so that a small file declaring a huge image is
+ * refused before its memory is asked for.
+ */
+#define RENDER_PNG_MAX_PIXELS_DEFAULT 67108864LL
+
+/*
  * Reads any PNG (palette, grey, 16-bit, with or without alpha) into *out as
- * 8-bit RGBA. Returns 0, or -1 with a message for a missing file, a file
- * that is not a PNG, or a damaged or truncated one; *out is then zeroed.
+ * 8-bit RGBA, if it has at most RENDER_PNG_MAX_PIXELS_DEFAULT pixels (see
+ * render_png_read_max). Returns 0, or -1 with a message for a missing file,
+ * a file that is not a PNG, or a damaged or truncated one, -2 for one over
+ * the limit; *out is then zeroed.
  */
 int render_png_read(const char *path, render_image *out, char *err, size_t errlen);
+
+/*
+ * render_png_read with a limit on the image's width x height, max_pixels
+ * >= 1 (each side is at most 65536 whatever the limit). The size is checked
+ * from the image header, before the pixels are allocated or decoded: -2,
+ * with "PATH: WxH pixels (N) is more than the limit of M pixels" in err,
+ * for an image over the limit; otherwise as render_png_read.
+ */
+int render_png_read_max(const char *path, long long max_pixels, render_image *out, char *err,
+                        size_t errlen);
 
 /* --- image diff ------------------------------------------------------------ */
 

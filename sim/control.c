@@ -102,6 +102,7 @@ static void free_run(sim_ctl_run *run)
 
 static void free_ctl(sim_ctl *c)
 {
+    c->removing = false;
     if (c->live && c->def.fini)
         c->def.fini(c->def.ctx);
     for (int i = 0; i < c->cap; i++)
@@ -114,8 +115,14 @@ static void free_ctl(sim_ctl *c)
 
 sim_status sim_remove_controller(sim_instance *s, int id)
 {
-    if (!s || id < 0 || id >= s->nctl || !s->ctl[id].live)
+    if (!s || id < 0 || id >= s->nctl || !s->ctl[id].live || s->ctl[id].removing)
         return SIM_E_ARG;
+    /* A controller removing itself from inside its own step is freed when
+       the step returns: its inputs live in its ring. */
+    if (s->running_ctl == id) {
+        s->ctl[id].removing = true;
+        return SIM_OK;
+    }
     free_ctl(&s->ctl[id]);
     return SIM_OK;
 }
@@ -180,17 +187,25 @@ static void fill_input(sim_instance *s, sim_ctl *c, sim_controller_input *in)
     }
 }
 
-static void call(sim_instance *s, sim_ctl *c, const sim_controller_input *in)
+/* Runs controller i's step. The step may add controllers (the list may
+   move) or remove itself: the caller looks the controller up again. */
+static void call(sim_instance *s, int i, const sim_controller_input *in)
 {
     char err[512] = "";
-    if (c->def.step(c->def.ctx, s, in, err, sizeof err))
+    s->running_ctl = i;
+    sim_ctl *c = &s->ctl[i];
+    int rc = c->def.step(c->def.ctx, s, in, err, sizeof err);
+    s->running_ctl = -1;
+    c = &s->ctl[i];
+    if (rc)
         sim_fail(s, SIM_E_RUNTIME, "controller '%s' of robot %s at t = %.6f s: %s", c->name,
                  s->w->robots[c->def.robot].name, in->now, err[0] ? err : "step failed");
 }
 
 /* A tick with no latency: the controller runs now on the live state. */
-static void run_now(sim_instance *s, sim_ctl *c)
+static void run_now(sim_instance *s, int i)
 {
+    sim_ctl *c = &s->ctl[i];
     sim_controller_input in;
     fill_input(s, c, &in);
     in.events = c->events;
@@ -206,7 +221,7 @@ static void run_now(sim_instance *s, sim_ctl *c)
     in.readings = rd;
     c->nevents = 0;
     c->events_lost = 0;
-    call(s, c, &in);
+    call(s, i, &in);
     if (rd != stack)
         free(rd);
 }
@@ -266,17 +281,21 @@ void sim_controllers_run(sim_instance *s)
             continue;
         if (c->next_tick == s->t) {
             c->next_tick += c->period;
-            if (c->latency == 0) {
-                run_now(s, c);
-                continue;
-            }
-            hold(s, c);
+            if (c->latency == 0)
+                run_now(s, i);
+            else
+                hold(s, c);
         }
-        while (c->live && c->count && c->ring[c->head].at == s->t && !s->status) {
+        c = &s->ctl[i];
+        while (c->live && !c->removing && c->count && c->ring[c->head].at == s->t &&
+               !s->status) {
             sim_ctl_run *run = &c->ring[c->head];
             c->head = (c->head + 1) % c->cap;
             c->count--;
-            call(s, c, &run->in);
+            call(s, i, &run->in);
+            c = &s->ctl[i];
         }
+        if (c->removing)
+            free_ctl(c);
     }
 }

@@ -3,7 +3,6 @@
  * log.csv, events.csv, sensors.jsonl, frames/, path.png, then video.mp4 and
  * summary.json (docs/scenario.md describes every column and key).
  */
-#include <errno.h>
 #include <jansson.h>
 #include <libfyaml.h>
 #include <math.h>
@@ -63,9 +62,11 @@ static void make_video(sim_instance *s, const sim_run_def *def)
         _exit(127);
     }
     int status = 0;
-    if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status))
-        sim_log_event(s, -1, "video", "ffmpeg failed: video.mp4 may be missing");
-    else
+    if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status)) {
+        /* What it left (a full disk, say) is no video. */
+        unlink(out);
+        sim_log_event(s, -1, "video", "ffmpeg failed: video.mp4 not written");
+    } else
         sim_log_event(s, -1, "video", "video.mp4 written");
 }
 
@@ -76,10 +77,18 @@ static json_t *pose_json(double x, double y, double th)
     return json_pack("{s:f, s:f, s:f}", "x", x, "y", y, "theta", th);
 }
 
-static int write_summary(const sim_instance *s, const sim_run_def *def, long frames,
-                         double wall, char *err, size_t errlen)
+/*
+ * summary.json, replaced whole: at the start (status "running"), and at the
+ * end ("completed", "failed" or "interrupted").
+ */
+static int write_summary(const sim_instance *s, const sim_run_def *def, bool running,
+                         long frames, double wall, char *err, size_t errlen)
 {
     json_t *root = json_object();
+    const char *status = running ? "running"
+                         : s->status == SIM_OK ? "completed"
+                         : s->status == SIM_E_STOPPED ? "interrupted"
+                         : "failed";
     double sim_time = s->started ? (double)s->t / SIM_NS : 0.0;
     if (sim_time < 0)
         sim_time = 0;
@@ -91,7 +100,8 @@ static int write_summary(const sim_instance *s, const sim_run_def *def, long fra
     json_object_set_new(root, "wall_time", json_real(wall));
     json_object_set_new(root, "real_time_factor", json_real(wall > 0 ? sim_time / wall : 0));
     json_object_set_new(root, "frames", json_integer(frames));
-    json_object_set_new(root, "completed", json_boolean(s->status == 0));
+    json_object_set_new(root, "status", json_string(status));
+    json_object_set_new(root, "completed", json_boolean(!running && s->status == 0));
     json_object_set_new(root, "error", s->status ? json_string(s->error) : json_null());
 
     json_t *robots = json_array();
@@ -133,15 +143,26 @@ static int write_summary(const sim_instance *s, const sim_run_def *def, long fra
     getrusage(RUSAGE_SELF, &ru);
     json_object_set_new(root, "peak_rss_mb", json_real((double)ru.ru_maxrss / 1024.0));
 
-    char path[4096];
-    snprintf(path, sizeof path, "%s/summary.json", def->out_dir);
-    int rc = json_dump_file(root, path, JSON_INDENT(2) | JSON_REAL_PRECISION(10));
+    char *text = json_dumps(root, JSON_INDENT(2) | JSON_REAL_PRECISION(10));
     json_decref(root);
-    if (rc) {
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+    if (!text) {
+        snprintf(err, errlen, "%s/summary.json: out of memory", def->out_dir);
         return -1;
     }
-    return 0;
+    size_t len = strlen(text);
+    /* Ended by a newline, as a text file is. */
+    char *whole = realloc(text, len + 2);
+    if (!whole) {
+        free(text);
+        snprintf(err, errlen, "%s/summary.json: out of memory", def->out_dir);
+        return -1;
+    }
+    whole[len++] = '\n';
+    char path[4200];
+    snprintf(path, sizeof path, "%s/summary.json", def->out_dir);
+    int rc = sim_out_replace(path, whole, len, err, errlen);
+    free(whole);
+    return rc;
 }
 
 static void progress(const sim_instance *s, double wall, bool final)
@@ -160,10 +181,42 @@ static void progress(const sim_instance *s, double wall, bool final)
 
 /* --- the run --------------------------------------------------------------------- */
 
-/* The writers of a run, attached in the order their samples must come. */
+/* The writers of a run, attached in the order their samples must come, and
+   the folder they write into. */
 typedef struct run_writers {
     sim_writer *events, *log, *sensors, *frames, *plot;
+    sim_out_dir out;
 } run_writers;
+
+/* Claims the output folder for what this run writes, and writes the first
+   summary.json. */
+static sim_status claim_folder(sim_instance *s, const sim_run_def *def, bool frames,
+                               run_writers *rw, char *err, size_t errlen)
+{
+    const sim_scenario *sc = s->sc;
+    const char *names[10];
+    int n = 0;
+    /* The files replaced whole have their temporaries beside them for a moment. */
+    names[n++] = "summary.json";
+    names[n++] = ".summary.json.tmp";
+    names[n++] = "events.csv";
+    names[n++] = "log.csv";
+    if (sc->sensors_log)
+        names[n++] = "sensors.jsonl";
+    names[n++] = "path.png";
+    names[n++] = ".path.png.tmp";
+    if (frames)
+        names[n++] = SIM_OUT_FRAMES;
+    if (frames && sc->frames.video)
+        names[n++] = "video.mp4";
+    if (sim_out_claim(&rw->out, def->out_dir, def->force, names, n, frames, err, errlen))
+        return SIM_E_INPUT;
+    /* From now on the folder says what it holds: a run that goes no further
+       (killed, say) leaves a summary saying it did not complete. */
+    if (write_summary(s, def, true, 0, 0.0, err, errlen))
+        return SIM_E_RUNTIME;
+    return SIM_OK;
+}
 
 static sim_status attach_writers(sim_instance *s, const sim_run_def *def, run_writers *rw,
                                  char *err, size_t errlen)
@@ -171,8 +224,9 @@ static sim_status attach_writers(sim_instance *s, const sim_run_def *def, run_wr
     const sim_scenario *sc = s->sc;
     const char *dir = def->out_dir;
     bool frames = sc->frames.enabled && !def->no_frames;
-    if (sim_out_prepare(dir, def->force, frames, err, errlen))
-        return SIM_E_INPUT;
+    sim_status claimed = claim_folder(s, def, frames, rw, err, errlen);
+    if (claimed)
+        return claimed;
     char path[4096];
     snprintf(path, sizeof path, "%s/log.csv", dir);
     if (!(rw->log = sim_writer_log(path, sc->log_rate, err, errlen)))
@@ -245,6 +299,7 @@ static void free_writers(run_writers *rw)
     sim_writer_destroy(rw->sensors);
     sim_writer_destroy(rw->frames);
     sim_writer_destroy(rw->plot);
+    sim_out_release(&rw->out);
 }
 
 sim_status sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def *def,
@@ -257,11 +312,12 @@ sim_status sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def 
     }
     sim_def sd = sim_default_def();
     sd.stop = def->stop;
+    sd.plugins = !def->no_plugins;
     sim_instance *s = NULL;
     sim_status st = sim_create(w, sc, &sd, &s, err, errlen);
     if (st)
         return st;
-    run_writers rw = {0};
+    run_writers rw = {.out = {.lock = -1}};
     st = attach_writers(s, def, &rw, err, errlen);
     if (st) {
         free_writers(&rw);
@@ -300,10 +356,18 @@ sim_status sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def 
     res->events = s->events_total;
     res->interrupted = s->status == SIM_E_STOPPED;
     st = s->status;
-    if (st)
+    char why[1024];
+    if (write_summary(s, def, false, frames, wall, why, sizeof why)) {
+        /* The run's first failure stays the one reported. */
+        if (st)
+            snprintf(err, errlen, "%s (and summary.json still says the run is running: %s)",
+                     s->error, why);
+        else
+            snprintf(err, errlen, "%s", why);
+        st = st ? st : SIM_E_RUNTIME;
+    } else if (st) {
         snprintf(err, errlen, "%s", s->error);
-    if (write_summary(s, def, frames, wall, err, errlen) && !st)
-        st = SIM_E_RUNTIME;
+    }
     free_writers(&rw);
     sim_destroy(s);
     return st;

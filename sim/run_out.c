@@ -1,11 +1,18 @@
-/* run_out.c - the output directory of a run and its plain files. */
+/*
+ * run_out.c - the output folder of a run (its lock, its manifest, what
+ * --force removes), files written in whole lines, files replaced whole, and
+ * the exact fixed-point numbers of log.csv.
+ */
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "run_priv.h"
 
@@ -35,25 +42,14 @@ void sim_path_free(sim_path_series *s)
     *s = (sim_path_series){0};
 }
 
-static bool dir_is_empty(const char *dir)
-{
-    DIR *d = opendir(dir);
-    if (!d)
-        return false;
-    struct dirent *e;
-    bool empty = true;
-    while (empty && (e = readdir(d)))
-        empty = !strcmp(e->d_name, ".") || !strcmp(e->d_name, "..");
-    closedir(d);
-    return empty;
-}
-
 /* mkdir -p */
 static int make_dirs(const char *dir)
 {
     char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s", dir) >= (int)sizeof tmp)
+    if (snprintf(tmp, sizeof tmp, "%s", dir) >= (int)sizeof tmp) {
+        errno = ENAMETOOLONG;
         return -1;
+    }
     for (char *p = tmp + 1; *p; p++)
         if (*p == '/') {
             *p = '\0';
@@ -64,67 +60,414 @@ static int make_dirs(const char *dir)
     return mkdir(tmp, 0777) && errno != EEXIST ? -1 : 0;
 }
 
-int sim_out_prepare(const char *dir, bool force, bool frames, char *err, size_t errlen)
+/* Whether name is a frame's: six digits or more, then ".png". */
+static bool frame_name(const char *name)
 {
+    size_t d = strspn(name, "0123456789");
+    return d >= 6 && !strcmp(name + d, ".png");
+}
+
+/* Whether name is one the run keeps for itself (lock, manifest). */
+static bool own_file(const char *name)
+{
+    return !strcmp(name, SIM_OUT_LOCK) || !strcmp(name, SIM_OUT_MANIFEST);
+}
+
+/* Whether a manifest line may name a file to remove: a plain name inside
+   the folder (no '/', not a dot name of the folder itself), not the lock. */
+static bool removable(const char *name)
+{
+    return name[0] && !strchr(name, '/') && strcmp(name, ".") && strcmp(name, "..") &&
+           !own_file(name);
+}
+
+/* The first entry of dir but ".", "..", the lock and the manifest, into
+   first; 1 if there is one, 0 if none, -1 when dir cannot be read. */
+static int first_entry(int dirfd, char *first, size_t len)
+{
+    int fd = dup(dirfd);
+    DIR *d = fd < 0 ? NULL : fdopendir(fd);
+    if (!d) {
+        if (fd >= 0)
+            close(fd);
+        return -1;
+    }
+    struct dirent *e;
+    int found = 0;
+    while (!found && (e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..") && !own_file(e->d_name)) {
+            snprintf(first, len, "%s", e->d_name);
+            found = 1;
+        }
+    closedir(d);
+    return found;
+}
+
+/* Removes a regular file (or a link) name of dirfd; one that is not there is
+   no error. 0, or -1 with errno. */
+static int remove_file(int dirfd, const char *name)
+{
+    struct stat st;
+    if (fstatat(dirfd, name, &st, AT_SYMLINK_NOFOLLOW))
+        return errno == ENOENT ? 0 : -1;
+    if (S_ISDIR(st.st_mode))
+        return 0;
+    return unlinkat(dirfd, name, 0) && errno != ENOENT ? -1 : 0;
+}
+
+/* Removes every frames/NNNNNN.png, and frames/ if that leaves it empty. */
+static int remove_frames(int dirfd, char *err, size_t errlen, const char *dir)
+{
+    int fd = openat(dirfd, "frames", O_RDONLY | O_DIRECTORY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0)
+        return errno == ENOENT || errno == ENOTDIR || errno == ELOOP ? 0 : -1;
+    int scan = dup(fd);
+    DIR *d = scan < 0 ? NULL : fdopendir(scan);
+    if (!d) {
+        if (scan >= 0)
+            close(scan);
+        close(fd);
+        return -1;
+    }
+    struct dirent *e;
+    int rc = 0;
+    while (!rc && (e = readdir(d)))
+        if (frame_name(e->d_name) && remove_file(fd, e->d_name)) {
+            snprintf(err, errlen, "%s/frames/%s: cannot remove it: %s", dir, e->d_name,
+                     strerror(errno));
+            rc = 1;
+        }
+    closedir(d);
+    close(fd);
+    if (rc)
+        return -2;
+    /* Anything else in it is not marie's and stays, and frames/ with it. */
+    if (unlinkat(dirfd, "frames", AT_REMOVEDIR) && errno != ENOTEMPTY && errno != EEXIST &&
+        errno != ENOENT)
+        return -1;
+    return 0;
+}
+
+/* With --force: removes what the manifest of an earlier run lists, and the
+   frames. 0, or -1 with a message. */
+static int clear_earlier(int dirfd, const char *dir, char *err, size_t errlen)
+{
+    int fd = openat(dirfd, SIM_OUT_MANIFEST, O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    FILE *f = fd < 0 ? NULL : fdopen(fd, "r");
+    if (fd >= 0 && !f)
+        close(fd);
+    char line[4096];
+    while (f && fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\n")] = '\0';
+        if (line[0] == '#' || !strcmp(line, SIM_OUT_FRAMES) || !removable(line))
+            continue;
+        if (remove_file(dirfd, line)) {
+            snprintf(err, errlen, "%s/%s: cannot remove it (an earlier run's, --force): %s",
+                     dir, line, strerror(errno));
+            fclose(f);
+            return -1;
+        }
+    }
+    if (f)
+        fclose(f);
+    int rc = remove_frames(dirfd, err, errlen, dir);
+    if (rc == -1)
+        snprintf(err, errlen, "%s/frames: cannot clear it (--force): %s", dir, strerror(errno));
+    return rc ? -1 : 0;
+}
+
+void sim_out_temp_path(char *buf, size_t len, const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    const char *base = slash ? slash + 1 : path;
+    snprintf(buf, len, "%.*s.%s.tmp", (int)(base - path), path, base);
+}
+
+/* Writes all of data to fd; 0, or -1 with errno and what was written in
+   *wrote (if not NULL). */
+static int write_all(int fd, const char *data, size_t len, size_t *wrote)
+{
+    const char *start = data;
+    if (wrote)
+        *wrote = 0;
+    while (len > 0) {
+        ssize_t n = write(fd, data, len);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            if (n == 0)
+                errno = ENOSPC;
+            if (wrote)
+                *wrote = (size_t)(data - start);
+            return -1;
+        }
+        data += n;
+        len -= (size_t)n;
+    }
+    if (wrote)
+        *wrote = (size_t)(data - start);
+    return 0;
+}
+
+int sim_out_replace(const char *path, const char *data, size_t len, char *err, size_t errlen)
+{
+    char tmp[4200];
+    sim_out_temp_path(tmp, sizeof tmp, path);
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+        return -1;
+    }
+    int rc = write_all(fd, data, len, NULL);
+    int e = errno;
+    if (close(fd) && !rc) {
+        rc = -1;
+        e = errno;
+    }
+    if (!rc && rename(tmp, path)) {
+        rc = -1;
+        e = errno;
+    }
+    if (rc) {
+        unlink(tmp);
+        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(e));
+    }
+    return rc;
+}
+
+/* The new manifest: what this run writes. */
+static int write_manifest(const char *dir, const char *const *names, int nnames, char *err,
+                          size_t errlen)
+{
+    size_t cap = 256, len = 0;
+    for (int i = 0; i < nnames; i++)
+        cap += strlen(names[i]) + 1;
+    char *text = malloc(cap);
+    if (!text) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    len += (size_t)snprintf(text, cap, "# marie run: the files this run writes here; "
+                            "--force removes them (docs/scenario.md)\n");
+    for (int i = 0; i < nnames; i++)
+        len += (size_t)snprintf(text + len, cap - len, "%s\n", names[i]);
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", dir, SIM_OUT_MANIFEST);
+    int rc = sim_out_replace(path, text, len, err, errlen);
+    free(text);
+    return rc;
+}
+
+/* The message of first_entry()'s result rc (1 or -1). */
+static void not_empty(const char *dir, int rc, const char *first, char *err, size_t errlen)
+{
+    if (rc < 0)
+        snprintf(err, errlen, "%s: cannot read: %s", dir, strerror(errno));
+    else
+        snprintf(err, errlen, "%s: directory is not empty (it holds '%s'); results there are "
+                 "kept (use --force to replace an earlier run's, or another --out)", dir, first);
+}
+
+void sim_out_release(sim_out_dir *od)
+{
+    if (od->lock >= 0)
+        close(od->lock);
+    od->lock = -1;
+}
+
+int sim_out_claim(sim_out_dir *od, const char *dir, bool force, const char *const *names,
+                  int nnames, bool frames, char *err, size_t errlen)
+{
+    od->lock = -1;
+    snprintf(od->dir, sizeof od->dir, "%s", dir);
     struct stat st;
     if (!stat(dir, &st)) {
         if (!S_ISDIR(st.st_mode)) {
             snprintf(err, errlen, "%s: exists and is not a directory", dir);
             return -1;
         }
-        if (!force && !dir_is_empty(dir)) {
-            snprintf(err, errlen, "%s: directory is not empty; results there are kept "
-                     "(use --force to replace them, or another --out)", dir);
-            return -1;
-        }
     } else if (make_dirs(dir)) {
         snprintf(err, errlen, "%s: cannot create: %s", dir, strerror(errno));
         return -1;
     }
-    if (frames) {
-        char sub[4096];
-        snprintf(sub, sizeof sub, "%s/frames", dir);
-        if (mkdir(sub, 0777) && errno != EEXIST) {
-            snprintf(err, errlen, "%s: cannot create: %s", sub, strerror(errno));
-            return -1;
+    int dirfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dirfd < 0) {
+        snprintf(err, errlen, "%s: cannot open: %s", dir, strerror(errno));
+        return -1;
+    }
+    /* A folder of other things is refused before anything is put into it. */
+    char first[256];
+    int rc = force ? 0 : first_entry(dirfd, first, sizeof first);
+    if (rc) {
+        not_empty(dir, rc, first, err, errlen);
+        close(dirfd);
+        return -1;
+    }
+    /* Whoever holds the lock owns the folder: from here on, what it holds
+       cannot change under this run but by other programs than marie (a run
+       that came in meanwhile is refused below). */
+    int lock = openat(dirfd, SIM_OUT_LOCK, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
+    if (lock < 0) {
+        snprintf(err, errlen, "%s: cannot create its lock file %s: %s", dir, SIM_OUT_LOCK,
+                 strerror(errno));
+        close(dirfd);
+        return -1;
+    }
+    if (flock(lock, LOCK_EX | LOCK_NB)) {
+        if (errno == EWOULDBLOCK) {
+            char who[64] = "";
+            ssize_t n = pread(lock, who, sizeof who - 1, 0);
+            who[n > 0 ? n : 0] = '\0';
+            long pid = 0;
+            if (sscanf(who, "marie run, pid %ld", &pid) != 1 || pid <= 0)
+                who[0] = '\0';
+            else
+                snprintf(who, sizeof who, " (pid %ld)", pid);
+            snprintf(err, errlen, "%s: another marie run%s is writing into this folder (it "
+                     "holds %s/%s); wait for it or choose another --out", dir, who, dir,
+                     SIM_OUT_LOCK);
+        } else
+            snprintf(err, errlen, "%s: cannot lock %s: %s", dir, SIM_OUT_LOCK, strerror(errno));
+        close(lock);
+        close(dirfd);
+        return -1;
+    }
+    /* Who holds it, for the message of a run refused. */
+    char who[64];
+    int wn = snprintf(who, sizeof who, "marie run, pid %ld\n", (long)getpid());
+    if (ftruncate(lock, 0) == 0)
+        write_all(lock, who, (size_t)wn, NULL); /* on a full disk it locks all the same */
+    rc = force ? 0 : first_entry(dirfd, first, sizeof first);
+    if (rc) {
+        not_empty(dir, rc, first, err, errlen);
+    } else {
+        rc = force ? clear_earlier(dirfd, dir, err, errlen) : 0;
+        if (!rc)
+            rc = write_manifest(dir, names, nnames, err, errlen);
+        if (!rc && frames && mkdirat(dirfd, "frames", 0777) && errno != EEXIST) {
+            snprintf(err, errlen, "%s/frames: cannot create: %s", dir, strerror(errno));
+            rc = -1;
         }
+    }
+    close(dirfd);
+    if (rc) {
+        close(lock);
+        return -1;
+    }
+    od->lock = lock;
+    return 0;
+}
+
+/* --- files in whole lines ------------------------------------------------------ */
+
+int sim_out_file_open(sim_out_file *f, const char *path, size_t limit, char *err,
+                      size_t errlen)
+{
+    *f = (sim_out_file){.fd = -1, .limit = limit};
+    snprintf(f->path, sizeof f->path, "%s", path);
+    f->cap = limit > 4096 ? limit + limit / 4 : 8192;
+    if (!(f->buf = malloc(f->cap))) {
+        snprintf(err, errlen, "out of memory for %s", path);
+        return -1;
+    }
+    f->fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (f->fd < 0) {
+        snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
+        free(f->buf);
+        f->buf = NULL;
+        return -1;
     }
     return 0;
 }
 
-FILE *sim_out_open(const char *dir, const char *name, char *err, size_t errlen)
+int sim_out_put(sim_out_file *f, const char *s, size_t n)
 {
-    char path[4096];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
-    FILE *f = fopen(path, "w");
-    if (!f)
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-    return f;
+    if (f->error)
+        return -1;
+    if (f->len + n > f->cap) {
+        /* A line longer than the buffer: it grows (it is written whole). */
+        size_t cap = 2 * f->cap > f->len + n ? 2 * f->cap : f->len + n;
+        char *b = realloc(f->buf, cap);
+        if (!b) {
+            f->error = ENOMEM;
+            return -1;
+        }
+        f->buf = b;
+        f->cap = cap;
+    }
+    memcpy(f->buf + f->len, s, n);
+    f->len += n;
+    return 0;
 }
 
-char *sim_out_buffer(FILE *f, size_t size)
+int sim_out_csv_field(sim_out_file *f, const char *s)
 {
-    char *buf = malloc(size);
-    if (buf && setvbuf(f, buf, _IOFBF, size)) {
-        free(buf);
-        buf = NULL;
-    }
-    return buf;
-}
-
-void sim_csv_field(FILE *f, const char *s)
-{
-    if (!strpbrk(s, ",\"\n")) {
-        fputs(s, f);
-        return;
-    }
-    fputc('"', f);
+    if (!strpbrk(s, ",\"\n"))
+        return sim_out_put(f, s, strlen(s));
+    int rc = sim_out_put(f, "\"", 1);
     for (; *s; s++) {
         if (*s == '"')
-            fputc('"', f);
-        fputc(*s, f);
+            rc |= sim_out_put(f, "\"", 1);
+        rc |= sim_out_put(f, s, 1);
     }
-    fputc('"', f);
+    return rc | sim_out_put(f, "\"", 1);
+}
+
+static void failure(const sim_out_file *f, char *err, size_t errlen)
+{
+    snprintf(err, errlen, "%s: write failed: %s", f->path, strerror(f->error));
+}
+
+/* Writes the lines held. */
+static int flush_lines(sim_out_file *f, char *err, size_t errlen)
+{
+    if (!f->error && f->len && f->fd >= 0) {
+        size_t wrote;
+        if (write_all(f->fd, f->buf, f->len, &wrote)) {
+            f->error = errno;
+            /* Of what the disk took of the chunk, the whole lines stay: the
+               file ends at its last line end. */
+            while (wrote > 0 && f->buf[wrote - 1] != '\n')
+                wrote--;
+            f->done += (long long)wrote;
+            if (ftruncate(f->fd, (off_t)f->done) == 0)
+                lseek(f->fd, (off_t)f->done, SEEK_SET);
+        } else {
+            f->done += (long long)f->len;
+        }
+        f->len = 0;
+    }
+    if (f->error) {
+        failure(f, err, errlen);
+        return -1;
+    }
+    return 0;
+}
+
+int sim_out_line_end(sim_out_file *f, char *err, size_t errlen)
+{
+    if (f->len >= f->limit || f->error)
+        return flush_lines(f, err, errlen);
+    return 0;
+}
+
+int sim_out_file_close(sim_out_file *f, char *err, size_t errlen)
+{
+    if (f->fd < 0 && !f->buf)
+        return f->error ? (failure(f, err, errlen), -1) : 0;
+    int rc = f->fd >= 0 ? flush_lines(f, err, errlen) : -1;
+    if (f->fd >= 0 && close(f->fd) && !rc) {
+        f->error = errno;
+        failure(f, err, errlen);
+        rc = -1;
+    }
+    f->fd = -1;
+    free(f->buf);
+    f->buf = NULL;
+    /* Nothing of 0 bytes claims to be a result. */
+    if (rc && f->done == 0)
+        unlink(f->path);
+    return rc;
 }
 
 /*

@@ -5,6 +5,8 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include <cairo.h>
 
@@ -186,6 +188,30 @@ static void plot_style(cairo_t *cr, int kind)
         cairo_set_dash(cr, NULL, 0, 0);
 }
 
+/* The PNG as cairo encodes it, in memory. */
+typedef struct png_bytes {
+    char *data;
+    size_t len, cap;
+} png_bytes;
+
+static cairo_status_t append_png(void *closure, const unsigned char *data, unsigned int n)
+{
+    png_bytes *b = closure;
+    if (b->len + n > b->cap) {
+        size_t cap = b->cap ? 2 * b->cap : 1 << 16;
+        while (cap < b->len + n)
+            cap *= 2;
+        char *d = realloc(b->data, cap);
+        if (!d)
+            return CAIRO_STATUS_NO_MEMORY;
+        b->data = d;
+        b->cap = cap;
+    }
+    memcpy(b->data + b->len, data, n);
+    b->len += n;
+    return CAIRO_STATUS_SUCCESS;
+}
+
 int sim_plot_paths(const char *png_path, const world_db *w, int nrobots,
                    const char *const *names, const sim_path_series *truth,
                    const sim_path_series *est, const sim_path_series *cmd,
@@ -219,11 +245,19 @@ int sim_plot_paths(const char *png_path, const world_db *w, int nrobots,
     draw_legend(cr, nrobots, names);
 
     cairo_destroy(cr);
-    cairo_status_t st = cairo_surface_write_to_png(s, png_path);
+    /* Encoded in memory and put in place whole: a full disk leaves no part
+       of a plot, and its error is the system's. */
+    png_bytes out = {0};
+    cairo_status_t st = cairo_surface_write_to_png_stream(s, append_png, &out);
     cairo_surface_destroy(s);
+    int rc = 0;
     if (st != CAIRO_STATUS_SUCCESS) {
-        snprintf(err, errlen, "%s: cannot write the plot: %s", png_path, cairo_status_to_string(st));
-        return -1;
+        snprintf(err, errlen, "%s: cannot encode the plot: %s", png_path,
+                 cairo_status_to_string(st));
+        rc = -1;
+    } else {
+        rc = sim_out_replace(png_path, out.data, out.len, err, errlen);
     }
-    return 0;
+    free(out.data);
+    return rc;
 }

@@ -1,6 +1,6 @@
 /*
- * run_priv.h - pieces of `marie run` private to sim/: output files,
- * the path plot.
+ * run_priv.h - pieces of `marie run` private to sim/: the output folder and
+ * its files, the path plot.
  */
 #ifndef MARIE_SIM_RUN_PRIV_H
 #define MARIE_SIM_RUN_PRIV_H
@@ -27,23 +27,78 @@ int sim_plot_paths(const char *png_path, const world_db *w, int nrobots,
                    const sim_path_series *est, const sim_path_series *cmd,
                    char *err, size_t errlen);
 
-/*
- * Prepares the output directory: creates it (and frames/ when asked), or
- * refuses an existing non-empty one unless force. -1 with a message.
+/* --- the output folder (run_out.c) -------------------------------------------
+ *
+ * A run owns its folder: it holds DIR/.marie-lock (flock) while it runs, so
+ * that a second run into the same folder is refused at once, and it lists
+ * in DIR/.marie-run (the manifest, written before any output) every file it
+ * writes there, so that --force removes what an earlier run wrote and
+ * nothing else. docs/scenario.md has the rules.
  */
-int sim_out_prepare(const char *dir, bool force, bool frames, char *err, size_t errlen);
 
-/* Opens dir/name for writing; NULL with a message. */
-FILE *sim_out_open(const char *dir, const char *name, char *err, size_t errlen);
+#define SIM_OUT_LOCK ".marie-lock"
+#define SIM_OUT_MANIFEST ".marie-run"
+/* The manifest's entry for every frames/NNNNNN.png (digits, at least six). */
+#define SIM_OUT_FRAMES "frames/NNNNNN.png"
+
+/* A folder claimed by a run. */
+typedef struct sim_out_dir {
+    char dir[4096];
+    int lock;                /* fd of the lock file, locked; -1 when released */
+} sim_out_dir;
 
 /*
- * Gives f a stdio buffer of size bytes, to be freed after fclose(f); NULL
- * (and the default buffer kept) when out of memory. Writes of a megabyte
- * cost the kernel far less per byte than stdio's default 4 KiB ones.
+ * Claims dir for a run that writes the files named (relative to dir; a name
+ * may be SIM_OUT_FRAMES): creates it, takes its lock, refuses a folder
+ * holding anything but the lock and the manifest unless force, and with
+ * force removes the files the manifest there lists and every frame; writes
+ * the new manifest; creates frames/ when asked. -1 with a message naming
+ * the folder (od->lock is then -1).
  */
-char *sim_out_buffer(FILE *f, size_t size);
+int sim_out_claim(sim_out_dir *od, const char *dir, bool force, const char *const *names,
+                  int nnames, bool frames, char *err, size_t errlen);
 
-/* Writes s as one CSV field (quoted when it holds a comma, quote or newline). */
-void sim_csv_field(FILE *f, const char *s);
+/* Releases the lock (closes it; the lock file stays). Safe twice. */
+void sim_out_release(sim_out_dir *od);
+
+/*
+ * Writes len bytes into path by way of a temporary file beside it renamed
+ * over it, so that path is always either the old file or the whole new one
+ * (the temporary is removed on failure). 0, or -1 with a message.
+ */
+int sim_out_replace(const char *path, const char *data, size_t len, char *err, size_t errlen);
+/* The temporary of sim_out_replace(): DIR/NAME's is DIR/.NAME.tmp. */
+void sim_out_temp_path(char *buf, size_t len, const char *path);
+
+/* --- output files in whole lines (run_out.c) -------------------------------
+ *
+ * Lines are gathered in the file's own buffer and written with write(2) in
+ * chunks that end at a line end, once the buffer holds `limit` bytes (0:
+ * at every line end): the file is only ever cut at a line end, by an
+ * interrupted run as by a full disk (a chunk the disk took in part is cut
+ * off again). The first failure is kept: later writes do nothing.
+ */
+typedef struct sim_out_file {
+    int fd;                  /* -1 when closed */
+    char *buf;
+    size_t len, cap, limit;
+    long long done;          /* bytes in the file: whole lines */
+    int error;               /* errno of the first failure, 0 if none */
+    char path[4096];
+} sim_out_file;
+
+/* Creates (or empties) path. 0, or -1 with a message. */
+int sim_out_file_open(sim_out_file *f, const char *path, size_t limit, char *err,
+                      size_t errlen);
+/* Appends n bytes of a line. -1 once the file has failed. */
+int sim_out_put(sim_out_file *f, const char *s, size_t n);
+/* Appends s as one CSV field (quoted when it holds a comma, quote or newline). */
+int sim_out_csv_field(sim_out_file *f, const char *s);
+/* After a line's '\n': writes the lines held once they reach the limit. 0, or
+   -1 with "PATH: write failed: why" (the first failure's) in err. */
+int sim_out_line_end(sim_out_file *f, char *err, size_t errlen);
+/* Writes what is held and closes; a file that failed with nothing written is
+   removed. 0, or -1 with the first failure's message. Safe twice. */
+int sim_out_file_close(sim_out_file *f, char *err, size_t errlen);
 
 #endif

@@ -4,10 +4,10 @@
  * run at its own period on one integer clock (nanoseconds), in a fixed
  * order at each instant:
  *
- *   1. physics step ending at t        5. sensors (scene poses at t)
- *   2. script steps due at t           6. controllers (ticks, then runs)
- *   3. PMC servo samples               7. writers' samples (log row, frame)
- *   4. virtual-cart control cycles
+ *   1. physics step ending at t        5. sensors (scene poses at t), then the
+ *   2. script steps due at t              script's sensor conditions
+ *   3. PMC servo samples               6. controllers (ticks, then runs)
+ *   4. virtual-cart control cycles     7. writers' samples (log row, frame)
  *
  * Ties are broken by that order and then by robot, controller or writer
  * index, so a scenario and seed give the same outputs whatever the machine
@@ -82,9 +82,22 @@ void sim_log_event(sim_instance *s, int robot, const char *kind, const char *det
     if (!s || !kind)
         return;
     s->events_total++;
-    for (int i = 0; i < SIM_EVENT_NAMES; i++)
-        if (!strcmp(sim_event_names[i], kind))
+    bool named = false;
+    for (int i = 0; i < SIM_EVENT_NAMES && !named; i++)
+        if (!strcmp(sim_event_names[i], kind)) {
             s->event_kind_count[i]++;
+            named = true;
+        }
+    /* Other kinds (the caller's own, "video", ...) counted by name too. */
+    for (int i = 0; i < s->nother && !named; i++)
+        if (!strcmp(s->other[i].kind, kind)) {
+            s->other[i].count++;
+            named = true;
+        }
+    if (!named && s->nother < SIM_OTHER_KINDS && strlen(kind) < sizeof s->other[0].kind) {
+        snprintf(s->other[s->nother].kind, sizeof s->other[0].kind, "%s", kind);
+        s->other[s->nother++].count = 1;
+    }
     sim_event ev = {.t = (double)s->t / SIM_NS, .robot = robot < s->nrobots ? robot : -1,
                     .kind = kind, .detail = detail ? detail : ""};
     if (ev.t < 0)
@@ -101,6 +114,9 @@ long sim_event_count(const sim_instance *s, const char *kind)
     for (int i = 0; i < SIM_EVENT_NAMES; i++)
         if (!strcmp(sim_event_names[i], kind))
             return s->event_kind_count[i];
+    for (int i = 0; i < s->nother; i++)
+        if (!strcmp(s->other[i].kind, kind))
+            return s->other[i].count;
     return 0;
 }
 
@@ -194,19 +210,29 @@ sim_status sim_create(const world_db *w, const sim_scenario *sc, const sim_def *
     double rate = d.physics_rate > 0 ? d.physics_rate : sc ? sc->physics_rate : 1000.0;
     if (!isfinite(d.physics_rate) || d.physics_rate < 0 || !(rate >= 50 && rate <= 1e5))
         return failv(err, errlen, SIM_E_ARG,
-                     "physics_rate %g Hz is outside 50..100000 Hz (0 takes the scenario's)",
-                     d.physics_rate);
+                     "physics_rate %g Hz is outside 50..100000 Hz (0 takes the scenario's, "
+                     "else 1000 Hz)", isfinite(d.physics_rate) && d.physics_rate > 0 ? d.physics_rate : rate);
+    for (int k = 0; sc && k < sc->nrobots; k++)
+        if (sc->robots[k].robot < 0 || sc->robots[k].robot >= w->nrobots)
+            return failv(err, errlen, SIM_E_INPUT,
+                         "%s: robot '%s' is not bound to this world (sim_scenario_bind)",
+                         sc->path, sc->robots[k].name);
     sim_instance *s = calloc(1, sizeof *s);
     if (!s)
         return failv(err, errlen, SIM_E_NOMEM, "out of memory");
     s->sc = sc;
     s->w = w;
     s->def = d;
+    s->running_ctl = -1;
     s->script = d.script && sc;
     s->seed = d.has_seed ? d.seed : sc ? sc->seed : 1;
     s->dt = sim_ns(1.0 / rate);
     s->end = sc ? sim_ns(sc->duration) : INT64_MAX;
     sim_status st = build(s, err, errlen);
+    if (!st)
+        st = sim_script_init(s, err, errlen);
+    if (!st)
+        st = sim_plugins_load(s, err, errlen);
     if (st) {
         sim_destroy(s);
         return st;
@@ -220,6 +246,7 @@ void sim_destroy(sim_instance *s)
     if (!s)
         return;
     sim_controllers_free(s);
+    sim_script_free(s);
     sim_writers_detach_all(s);
     for (int i = 0; i < s->nrobots; i++) {
         sim_robot_rt *r = &s->robots[i];
@@ -235,6 +262,8 @@ void sim_destroy(sim_instance *s)
         sensors_scene_destroy(s->scene);
     if (s->plant)
         plant_destroy(s->plant);
+    /* Last: no plugin code may run after its object is closed. */
+    sim_plugins_unload(s);
     free(s);
 }
 
@@ -352,6 +381,8 @@ static void run_instant(sim_instance *s, int64_t t)
         update_scene(s);
         sensors_step(s->sensors, (double)t / SIM_NS);
         dispatch_readings(s);
+        if (s->script)
+            sim_script_sensors(s);
     }
     sim_controllers_run(s);
     sim_writers_sample(s);
@@ -395,7 +426,7 @@ sim_status sim_step(sim_instance *s)
         return SIM_E_ARG;
     if (s->status)
         return s->status;
-    return advance(s, s->started ? s->physics_t + s->dt : 0);
+    return advance(s, (s->started ? s->physics_t : 0) + s->dt);
 }
 
 double sim_time(const sim_instance *s)

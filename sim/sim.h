@@ -89,7 +89,8 @@ typedef enum sim_cmd_kind {
     SIM_CMD_STOP,       /* smooth stop where the cart is */
 } sim_cmd_kind;
 
-/* Virtual-cart events a script step can react to (`on:`). */
+/* What fires a script step: a time, a virtual-cart event (`on:`), the end
+   of the step before it, or a sensor condition. */
 typedef enum sim_trigger {
     SIM_ON_TIME = 0,         /* `at:` a time */
     SIM_ON_BUMPER,
@@ -97,14 +98,24 @@ typedef enum sim_trigger {
     SIM_ON_SEGMENT_COMPLETE,
     SIM_ON_LIMIT,
     SIM_ON_INVALID,
+    SIM_ON_AFTER,            /* `after: previous`: the step before it has completed */
+    SIM_ON_SENSOR,           /* `on: {sensor: NAME, below|above: M}` */
     SIM_TRIGGERS
 } sim_trigger;
 
 /* One step of a robot's script. */
 typedef struct sim_command {
     int line;              /* line in the scenario file */
+    int col;               /* column of the step in the scenario file */
     sim_trigger on;        /* what fires it */
     double at;             /* s, with SIM_ON_TIME */
+    /* With SIM_ON_SENSOR: the robot's sensor, and the threshold whose
+       crossing fires the step (edge-triggered, docs/scenario.md). */
+    char sensor[WORLD_NAME_MAX];
+    int sensor_index;      /* its slot on the robot, set by sim_scenario_bind() */
+    int sensor_at[2];      /* line and column of the name, for messages */
+    bool above;            /* fires on rising above threshold; false: on falling below */
+    double threshold;      /* m: a range, or a laser's shortest beam */
     bool reset;            /* clear the virtual cart's exceptions first */
     sim_cmd_kind kind;
     double length;         /* m, path length (bicycle, wheelchair) */
@@ -117,18 +128,68 @@ typedef struct sim_command {
     double turn_accel;     /* rad/s^2 (wheelchair), 0 = the cart's limit */
 } sim_command;
 
+/* A value of a controller plugin's `args`, as parsed from the scenario: a
+   tree that lives as long as the scenario (sim_scenario_free() frees it). */
+typedef enum sim_arg_kind {
+    SIM_ARG_NULL = 0,
+    SIM_ARG_BOOL,
+    SIM_ARG_NUMBER,   /* finite; angles as written (degrees in files) */
+    SIM_ARG_STRING,
+    SIM_ARG_LIST,
+    SIM_ARG_MAP,
+} sim_arg_kind;
+
+/* One node of an `args` tree. */
+typedef struct sim_arg {
+    sim_arg_kind kind;
+    const char *key;          /* within a map: the key, else NULL */
+    bool boolean;
+    double number;
+    const char *string;       /* also the text of a number or boolean */
+    int n;                    /* list items or map entries */
+    const struct sim_arg *items;
+    int line, col;            /* where it is in the scenario file */
+} sim_arg;
+
+/* The entry of a map called key, or NULL (also for a non-map). */
+const sim_arg *sim_arg_get(const sim_arg *map, const char *key);
+
+/*
+ * A number of a map, or fallback when absent; -1 (with err naming the key and
+ * line) when present but not a number or outside lo..hi.
+ */
+int sim_arg_number(const sim_arg *map, const char *key, double fallback, double lo,
+                   double hi, double *out, char *err, size_t errlen);
+
+/* A controller plugin a scenario names for a robot (`controllers:`). */
+typedef struct sim_plugin_entry {
+    char path[WORLD_PATH_MAX]; /* the shared object, resolved from the scenario file's folder */
+    double rate;               /* Hz (default 10) */
+    double latency;            /* s (default 0) */
+    double phase;              /* s, first tick (default 0) */
+    bool truth;                /* also read the ground truth (default false) */
+    sim_arg args;              /* `args`: a map (SIM_ARG_MAP; no entries when absent) */
+    int line, col;             /* of the entry in the scenario file */
+} sim_plugin_entry;
+
+/* What a scenario says about one robot (`robots.NAME`). */
 typedef struct sim_robot_script {
     char name[WORLD_NAME_MAX];
     int robot;                  /* index in the world */
     int line, col;              /* of its name in the scenario file */
     plant_override plant;   /* the plant's deliberate discrepancies */
+    int plant_at[2];            /* line and column of `plant:`, 0 0 if absent */
     int ncommands;
-    sim_command *commands;
+    sim_command *commands;      /* `script:`, in the file's order */
+    int nplugins;
+    sim_plugin_entry *plugins;  /* `controllers:`, in the file's order */
 } sim_robot_script;
 
+/* A scenario as loaded from its file (docs/scenario.md has every field). */
 typedef struct sim_scenario {
     char path[WORLD_PATH_MAX];
     char world[WORLD_PATH_MAX];   /* resolved path of the world file */
+    int world_at[2];            /* line and column of `world:`, for messages */
     double duration;            /* s, > 0 */
     uint64_t seed;              /* noise streams (default 1) */
     double physics_rate;        /* Hz (default 1000) */
@@ -156,9 +217,39 @@ typedef struct sim_scenario {
 /* Loads a scenario. On error: -1 and "FILE:LINE:COL: message" in err. */
 int sim_scenario_load(const char *path, sim_scenario *out, char *err, size_t errlen);
 
-/* Checks a loaded scenario against its world (robot names, followed robot). */
+/*
+ * Loads the scenario's world (world_load()). A world file that cannot be
+ * read is reported at the scenario's `world:` line; a message located in the
+ * world or a robot type ends with "(world of the scenario at FILE:LINE:COL)".
+ */
+int sim_scenario_load_world(const sim_scenario *sc, world_db *w, char *err, size_t errlen);
+
+/*
+ * Checks every robot of w as the plant and its virtual cart will take it
+ * without a scenario's overrides (plant_check_type(), vcart_check_def()):
+ * what `marie check WORLD` adds to world_load(). -1 with
+ * "TYPE_FILE:LINE:COL: message" (the type's chassis) in err.
+ */
+int sim_world_check(const world_db *w, char *err, size_t errlen);
+
+/*
+ * Checks a loaded scenario against its world: robot names, followed robot,
+ * the sensors of the script's conditions (whose slots it fills in), each
+ * robot's plant with its overrides as the plant will build it (the steering
+ * linkage included), and every script command against the limits of the
+ * robot's virtual cart (what vcart_bicycle() and vcart_wheelchair() would
+ * refuse whatever the cart is doing). -1 with "FILE:LINE:COL: message".
+ */
 int sim_scenario_bind(sim_scenario *sc, const world_db *w, char *err, size_t errlen);
 
+/*
+ * Checks, without loading them, that every controller plugin the scenario
+ * names is a readable regular file. 0, or -1 with "FILE:LINE:COL: message"
+ * (the scenario file and the plugin's entry) in err.
+ */
+int sim_scenario_check_plugins(const sim_scenario *sc, char *err, size_t errlen);
+
+/* Frees what sim_scenario_load() allocated: steps, plugin entries, their args. */
 void sim_scenario_free(sim_scenario *sc);
 
 /* --- the instance ------------------------------------------------------------
@@ -176,7 +267,7 @@ typedef enum sim_status {
     SIM_OK = 0,
     SIM_E_ARG,      /* an argument is wrong: NULL, NaN, out of range, no such robot or sensor */
     SIM_E_INPUT,    /* the world or scenario cannot be simulated */
-    SIM_E_STATE,    /* not allowed in the present state (e.g. the virtual cart is detached) */
+    SIM_E_STATE,    /* not allowed now: a place taken, a writer attached twice, a failed instance saved */
     SIM_E_RUNTIME,  /* the simulation failed: a blow-up, a driver or writer error */
     SIM_E_STOPPED,  /* stopped through sim_def.stop */
     SIM_E_PLUGIN,   /* a controller plugin could not be loaded or refused to start */
@@ -193,7 +284,8 @@ typedef struct sim_def {
     uint64_t seed;        /* noise streams; the scenario's, or 1, unless has_seed */
     bool script;          /* run the scenario's scripts and controllers (default true) */
     bool plugins;         /* allow controller plugins the scenario names (default true);
-                             false makes a scenario that names one an SIM_E_PLUGIN error */
+                             false makes a scenario that names one an SIM_E_PLUGIN error
+                             (when script is true: otherwise none is loaded anyway) */
     const volatile sig_atomic_t *stop; /* when set non-zero, stepping stops with
                                           SIM_E_STOPPED (default NULL) */
 } sim_def;
@@ -223,7 +315,8 @@ sim_status sim_step(sim_instance *s);
  * Runs every instant up to and including time t (s): physics steps, PMC
  * samples, virtual-cart cycles, controllers, sensors and writers, each at
  * its own period, in the order of docs/scenario.md. t at or before
- * sim_time() does nothing; NaN is SIM_E_ARG. After a failure every call
+ * sim_time() does nothing (but the first call runs instant 0); NaN is
+ * SIM_E_ARG. After a failure every call
  * returns the same status: see sim_error().
  */
 sim_status sim_advance_to(sim_instance *s, double t);
@@ -288,7 +381,7 @@ typedef struct sim_truth {
     bool contact;               /* the chassis touches an obstacle or a robot */
 } sim_truth;
 
-/* The robot's ground truth at sim_time(). */
+/* The robot's ground truth as of the last physics step (at or before sim_time()). */
 sim_status sim_robot_truth(const sim_instance *s, int robot, sim_truth *out);
 
 /*
@@ -346,7 +439,8 @@ sim_status sim_sensor_unmount(sim_instance *s, int robot, int sensor);
  * run after the sensors of their instant, in the order they were added.
  */
 
-/* What a controller reads at its tick: copies, valid during its call. */
+/* What a controller reads at its tick, valid during its call: copies taken at
+   the tick when the latency is above 0; with none, the live readings. */
 typedef struct sim_controller_input {
     double tick;                 /* s, when these were read */
     double now;                  /* s, when the controller runs (tick + latency) */
@@ -410,38 +504,23 @@ sim_status sim_remove_controller(sim_instance *s, int id);
  *   void marie_controller_fini(void *ctx);             (optional)
  * Loading a scenario that names plugins runs their code with the user's
  * rights: `marie check` lists them and `--no-plugins` refuses them.
+ *
+ * sim_create() loads them (dlopen, RTLD_NOW | RTLD_LOCAL) when it runs the
+ * scenario's scripts, calls each init with its sim_plugin_info and adds its
+ * step as a controller at the entry's rate, phase and latency; fini is
+ * called and the object closed by sim_destroy(). A plugin links none of
+ * marie's libraries: the calls it makes into any layer (sim_, vcart_, pmc_,
+ * sensors_, world_, ...) are resolved in the program that loads it, which
+ * exports them (the `marie` program does; so does any program linked with
+ * the shared libraries), so that there is one copy of each layer in the
+ * process. An object named by several entries is loaded once: each entry
+ * has its own init and ctx, the object's file-scope variables are shared.
+ * SIM_PLUGIN_ABI changes whenever what a plugin sees of this header does.
  */
 #define SIM_PLUGIN_ABI 1
 
-/* A value of a plugin's `args`, as parsed from the scenario. */
-typedef enum sim_arg_kind {
-    SIM_ARG_NULL = 0,
-    SIM_ARG_BOOL,
-    SIM_ARG_NUMBER,   /* finite; angles as written (degrees in files) */
-    SIM_ARG_STRING,
-    SIM_ARG_LIST,
-    SIM_ARG_MAP,
-} sim_arg_kind;
-
-typedef struct sim_arg {
-    sim_arg_kind kind;
-    const char *key;          /* within a map: the key, else NULL */
-    bool boolean;
-    double number;
-    const char *string;       /* also the text of a number or boolean */
-    int n;                    /* list items or map entries */
-    const struct sim_arg *items;
-    int line, col;            /* where it is in the scenario file */
-} sim_arg;
-
-/* The entry of a map called key, or NULL (also for a non-map). */
-const sim_arg *sim_arg_get(const sim_arg *map, const char *key);
-/* A number of a map, or fallback when absent; -1 (with err naming the key and
-   line) when present but not a number or outside lo..hi. */
-int sim_arg_number(const sim_arg *map, const char *key, double fallback, double lo,
-                   double hi, double *out, char *err, size_t errlen);
-
-/* What a plugin's init is told. */
+/* What a plugin's init is told. The pointers stay valid as long as the
+   instance: they point into its scenario and world. */
 typedef struct sim_plugin_info {
     int abi;                  /* SIM_PLUGIN_ABI */
     const char *path;         /* the shared object as resolved */
@@ -553,6 +632,8 @@ typedef struct sim_run_def {
     bool force;             /* allow a non-empty out_dir (files are replaced) */
     bool progress;          /* progress bar on stderr */
     bool no_frames;         /* skip frames whatever the scenario says */
+    bool no_plugins;        /* refuse a scenario that names controller plugins
+                               (SIM_E_PLUGIN) rather than run their code */
     const volatile sig_atomic_t *stop; /* set non-zero to stop (SIGINT) */
 } sim_run_def;
 

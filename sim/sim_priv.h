@@ -2,7 +2,8 @@
  * sim_priv.h - inside the simulation instance, private to sim/: the state
  * behind sim.h's instance, its controllers and writers, shared by the clock
  * (sim.c), the controllers (control.c), the scenario script (script.c), the
- * writers (writer.c, writers.c) and snapshots (snapshot.c).
+ * controller plugins (plugin.c), the writers (writer.c, writers.c) and
+ * snapshots (snapshot.c).
  */
 #ifndef MARIE_SIM_PRIV_H
 #define MARIE_SIM_PRIV_H
@@ -18,6 +19,8 @@
 /* Events counted in summary.json, by name. */
 #define SIM_EVENT_NAMES 6
 extern const char *const sim_event_names[SIM_EVENT_NAMES];
+/* Other kinds of event counted by name; beyond these, only in the total. */
+#define SIM_OTHER_KINDS 32
 
 /* Seconds to the clock's nanoseconds, rounded to nearest. */
 int64_t sim_ns(double seconds);
@@ -32,6 +35,11 @@ typedef struct sim_robot_rt {
     int64_t pmc_period, next_pmc;   /* ns */
     int64_t vc_period, next_vc;     /* ns */
     int next_timed;                 /* next script step to check for `at` */
+    int awaited;                    /* 1 + the step `after: previous` that runs when the
+                                       segment given at awaited_since ends; 0: none */
+    int64_t awaited_since;          /* ns */
+    bool *cond_met;                 /* per script step: its sensor condition held at the
+                                       last reading (NULL without conditions) */
 } sim_robot_rt;
 
 /* Inputs read at a tick, held until the controller runs (tick + latency). */
@@ -47,6 +55,7 @@ typedef struct sim_ctl_run {
 typedef struct sim_ctl {
     int id;                         /* index in the instance's list */
     bool live;                      /* not removed */
+    bool removing;                  /* removed from inside its own step */
     char name[64];
     sim_controller_def def;
     int64_t period, next_tick, latency; /* ns */
@@ -88,12 +97,20 @@ struct sim_instance {
     bool script;                    /* the scenario's script runs */
     int nctl, capctl;
     sim_ctl *ctl;
+    int running_ctl;                /* controller whose step runs now, or -1 */
     int ncb, capcb;
     sim_callback *cb;
     int nwriters, capwriters;
     sim_writer **writers;           /* attached, in order */
+    int nplugins;                   /* controller plugins loaded (plugin.c) */
+    void **plugins;                 /* their dlopen handles, closed by sim_destroy */
     long events_total;
     long event_kind_count[SIM_EVENT_NAMES];
+    int nother;                     /* other kinds of event seen, counted by name */
+    struct {
+        char kind[32];
+        long count;
+    } other[SIM_OTHER_KINDS];
     sim_status status;
     char error[2048];
 };
@@ -115,6 +132,24 @@ void sim_controllers_free(sim_instance *s);
 void sim_script_timed(sim_instance *s);
 /* The script's reactions to one of a robot's events. */
 void sim_script_event(sim_instance *s, sim_robot_rt *r, const vcart_event *ev);
+/* Gives the steps whose sensor condition the readings of s->t met (after the
+   sensor phase). */
+void sim_script_sensors(sim_instance *s);
+/* The script's own state, once the robots and sensors exist; freed by
+   sim_script_free(). */
+sim_status sim_script_init(sim_instance *s, char *err, size_t errlen);
+void sim_script_free(sim_instance *s);
+
+/* --- plugin.c ----------------------------------------------------------------- */
+
+/*
+ * Loads the controller plugins of the scenario's robots (when its scripts
+ * run) and adds them as controllers; SIM_E_PLUGIN with "FILE:LINE:COL:
+ * message" naming the entry. Called once the instance is built.
+ */
+sim_status sim_plugins_load(sim_instance *s, char *err, size_t errlen);
+/* Closes the plugins' shared objects: after every controller's fini. */
+void sim_plugins_unload(sim_instance *s);
 
 /* --- sim.c -------------------------------------------------------------------- */
 

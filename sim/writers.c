@@ -3,7 +3,6 @@
  * sensors.jsonl, path.png and the frames (docs/scenario.md describes every
  * column and key). Each reads the instance through sim.h alone.
  */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -11,31 +10,6 @@
 
 #include "render.h"
 #include "sim_priv.h"
-
-/* Opens path for writing with a large stdio buffer (see sim_out_buffer). */
-static FILE *open_out(const char *path, size_t bufsize, char **buf, char *err, size_t errlen)
-{
-    FILE *f = fopen(path, "w");
-    if (!f) {
-        snprintf(err, errlen, "%s: cannot create: %s", path, strerror(errno));
-        return NULL;
-    }
-    *buf = bufsize ? sim_out_buffer(f, bufsize) : NULL;
-    return f;
-}
-
-static int close_out(FILE **f, char **buf, const char *path, char *err, size_t errlen)
-{
-    int rc = 0;
-    if (*f && fclose(*f)) {
-        snprintf(err, errlen, "%s: write failed: %s", path, strerror(errno));
-        rc = -1;
-    }
-    *f = NULL;
-    free(*buf);
-    *buf = NULL;
-    return rc;
-}
 
 /* --- log.csv ------------------------------------------------------------------ */
 
@@ -46,9 +20,7 @@ static const char log_header[] =
     "bumper_front,bumper_rear,bumper_left,bumper_right,exceptions\n";
 
 typedef struct log_writer {
-    FILE *f;
-    char *buf;
-    char path[4096];
+    sim_out_file f;
 } log_writer;
 
 /* The cart's part of a row: NaN once it is detached. */
@@ -68,10 +40,8 @@ static void cart_view(sim_instance *s, int i, vcart_pose *est, vcart_pose *ref, 
 
 static int log_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
 {
-    (void)err;
-    (void)errlen;
     log_writer *lw = ctx;
-    FILE *f = lw->f;
+    sim_out_file *f = &lw->f;
     double t = sim_time(s);
     for (int i = 0; i < sim_robot_count(s); i++) {
         sim_truth tr;
@@ -81,10 +51,9 @@ static int log_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
         const plant_robot_state *st = &tr.state;
         cart_view(s, i, &est, &ref, &vs);
         char num[64];
-        sim_format_fixed(num, sizeof num, t, 6);
-        fputs(num, f);
-        fputc(',', f);
-        sim_csv_field(f, sim_robot_name(s, i));
+        sim_out_put(f, num, (size_t)sim_format_fixed(num, sizeof num, t, 6));
+        sim_out_put(f, ",", 1);
+        sim_out_csv_field(f, sim_robot_name(s, i));
         const double six[] = {st->x, st->y, st->yaw, est.x, est.y, est.theta, st->v, st->omega,
                               vs.speed, vs.curvature, st->steer_left, st->steer_right};
         const double five[] = {st->wheel_speed[0], st->wheel_speed[1], st->wheel_speed[2],
@@ -95,15 +64,18 @@ static int log_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
         /* Columns in the order of log_header: 12 with six decimals, 14 with five. */
         for (size_t k = 0; k < sizeof six / sizeof six[0]; k++) {
             num[0] = ',';
-            fwrite(num, 1, 1 + (size_t)sim_format_fixed(num + 1, sizeof num - 1, six[k], 6), f);
+            sim_out_put(f, num, 1 + (size_t)sim_format_fixed(num + 1, sizeof num - 1, six[k], 6));
         }
         for (size_t k = 0; k < sizeof five / sizeof five[0]; k++) {
             num[0] = ',';
-            fwrite(num, 1, 1 + (size_t)sim_format_fixed(num + 1, sizeof num - 1, five[k], 5), f);
+            sim_out_put(f, num, 1 + (size_t)sim_format_fixed(num + 1, sizeof num - 1, five[k], 5));
         }
         for (int z = 0; z < WORLD_ZONES; z++)
-            fputs(st->bumper[z] ? ",1" : ",0", f);
-        fprintf(f, ",%u\n", vs.exceptions);
+            sim_out_put(f, st->bumper[z] ? ",1" : ",0", 2);
+        int n = snprintf(num, sizeof num, ",%u\n", vs.exceptions);
+        sim_out_put(f, num, (size_t)n);
+        if (sim_out_line_end(f, err, errlen))
+            return -1;
     }
     return 0;
 }
@@ -112,15 +84,14 @@ static int log_close(void *ctx, sim_instance *s, char *err, size_t errlen)
 {
     (void)s;
     log_writer *lw = ctx;
-    return close_out(&lw->f, &lw->buf, lw->path, err, errlen);
+    return sim_out_file_close(&lw->f, err, errlen);
 }
 
 static void log_free(void *ctx)
 {
     log_writer *lw = ctx;
-    if (lw->f)
-        fclose(lw->f);
-    free(lw->buf);
+    char err[8];
+    sim_out_file_close(&lw->f, err, sizeof err);
     free(lw);
 }
 
@@ -135,12 +106,12 @@ sim_writer *sim_writer_log(const char *path, double rate, char *err, size_t errl
         snprintf(err, errlen, "out of memory");
         return NULL;
     }
-    snprintf(lw->path, sizeof lw->path, "%s", path);
-    if (!(lw->f = open_out(path, (size_t)1 << 16, &lw->buf, err, errlen))) {
+    /* Chunks of 64 KiB: the kernel's cost of a write fell to a third with them. */
+    if (sim_out_file_open(&lw->f, path, (size_t)1 << 16, err, errlen)) {
         free(lw);
         return NULL;
     }
-    fputs(log_header, lw->f);
+    sim_out_put(&lw->f, log_header, sizeof log_header - 1);
     sim_writer_def d = {.name = "log.csv", .ctx = lw, .rate = rate, .on_sample = log_sample,
                         .on_close = log_close, .on_free = log_free};
     sim_writer *wr = sim_writer_create(&d);
@@ -154,39 +125,39 @@ sim_writer *sim_writer_log(const char *path, double rate, char *err, size_t errl
 /* --- events.csv --------------------------------------------------------------- */
 
 typedef struct events_writer {
-    FILE *f;
-    char path[4096];
+    sim_out_file f;
 } events_writer;
 
+/* Each line is written as it comes: events are rare, and every one counts. */
 static int events_event(void *ctx, sim_instance *s, const sim_event *ev, char *err,
                         size_t errlen)
 {
-    (void)err;
-    (void)errlen;
     events_writer *ew = ctx;
-    fprintf(ew->f, "%.6f,", ev->t);
-    sim_csv_field(ew->f, ev->robot < 0 ? "" : sim_robot_name(s, ev->robot));
-    fputc(',', ew->f);
-    sim_csv_field(ew->f, ev->kind);
-    fputc(',', ew->f);
-    sim_csv_field(ew->f, ev->detail);
-    fputc('\n', ew->f);
-    return 0;
+    sim_out_file *f = &ew->f;
+    char t[64];
+    int n = snprintf(t, sizeof t, "%.6f,", ev->t);
+    sim_out_put(f, t, (size_t)n);
+    sim_out_csv_field(f, ev->robot < 0 ? "" : sim_robot_name(s, ev->robot));
+    sim_out_put(f, ",", 1);
+    sim_out_csv_field(f, ev->kind);
+    sim_out_put(f, ",", 1);
+    sim_out_csv_field(f, ev->detail);
+    sim_out_put(f, "\n", 1);
+    return sim_out_line_end(f, err, errlen);
 }
 
 static int events_close(void *ctx, sim_instance *s, char *err, size_t errlen)
 {
     (void)s;
     events_writer *ew = ctx;
-    char *none = NULL;
-    return close_out(&ew->f, &none, ew->path, err, errlen);
+    return sim_out_file_close(&ew->f, err, errlen);
 }
 
 static void events_free(void *ctx)
 {
     events_writer *ew = ctx;
-    if (ew->f)
-        fclose(ew->f);
+    char err[8];
+    sim_out_file_close(&ew->f, err, sizeof err);
     free(ew);
 }
 
@@ -197,15 +168,17 @@ sim_writer *sim_writer_events(const char *path, char *err, size_t errlen)
         return NULL;
     }
     events_writer *ew = calloc(1, sizeof *ew);
-    char *none = NULL;
-    if (!ew || !(ew->f = open_out(path, 0, &none, err, errlen))) {
-        if (!ew)
-            snprintf(err, errlen, "out of memory");
-        free(ew);
+    if (!ew) {
+        snprintf(err, errlen, "out of memory");
         return NULL;
     }
-    snprintf(ew->path, sizeof ew->path, "%s", path);
-    fputs("t,robot,event,detail\n", ew->f);
+    static const char header[] = "t,robot,event,detail\n";
+    if (sim_out_file_open(&ew->f, path, 0, err, errlen) ||
+        sim_out_put(&ew->f, header, sizeof header - 1) ||
+        sim_out_line_end(&ew->f, err, errlen)) {
+        events_free(ew);
+        return NULL;
+    }
     sim_writer_def d = {.name = "events.csv", .ctx = ew, .on_event = events_event,
                         .on_close = events_close, .on_free = events_free};
     sim_writer *wr = sim_writer_create(&d);
@@ -219,9 +192,7 @@ sim_writer *sim_writer_events(const char *path, char *err, size_t errlen)
 /* --- sensors.jsonl ------------------------------------------------------------ */
 
 typedef struct sensors_writer {
-    FILE *f;
-    char *buf;
-    char path[4096];
+    sim_out_file f;
     bool echoes;
     int nfilter;
     char (*filter)[2 * WORLD_NAME_MAX + 2];
@@ -255,24 +226,23 @@ static int sensors_reading_out(void *ctx, sim_instance *s, const sensors_reading
         snprintf(err, errlen, "out of memory for sensors.jsonl");
         return -1;
     }
-    fwrite(sw->json, 1, (size_t)n, sw->f);
-    fputc('\n', sw->f);
-    return 0;
+    sim_out_put(&sw->f, sw->json, (size_t)n);
+    sim_out_put(&sw->f, "\n", 1);
+    return sim_out_line_end(&sw->f, err, errlen);
 }
 
 static int sensors_close(void *ctx, sim_instance *s, char *err, size_t errlen)
 {
     (void)s;
     sensors_writer *sw = ctx;
-    return close_out(&sw->f, &sw->buf, sw->path, err, errlen);
+    return sim_out_file_close(&sw->f, err, errlen);
 }
 
 static void sensors_free(void *ctx)
 {
     sensors_writer *sw = ctx;
-    if (sw->f)
-        fclose(sw->f);
-    free(sw->buf);
+    char err[8];
+    sim_out_file_close(&sw->f, err, sizeof err);
     free(sw->filter);
     free(sw->json);
     free(sw);
@@ -288,7 +258,7 @@ sim_writer *sim_writer_sensors(const char *path, int nfilter, const char *const 
     sensors_writer *sw = calloc(1, sizeof *sw);
     if (!sw)
         goto nomem;
-    snprintf(sw->path, sizeof sw->path, "%s", path);
+    sw->f.fd = -1;
     sw->echoes = echoes;
     sw->json_len = 1 << 16;
     sw->json = malloc(sw->json_len);
@@ -298,8 +268,9 @@ sim_writer *sim_writer_sensors(const char *path, int nfilter, const char *const 
     sw->nfilter = nfilter;
     for (int i = 0; i < nfilter; i++)
         snprintf(sw->filter[i], sizeof sw->filter[i], "%s", filter[i]);
-    /* It grows by some 250 KiB per simulated second of the reference scenario. */
-    if (!(sw->f = open_out(path, (size_t)1 << 20, &sw->buf, err, errlen))) {
+    /* It grows by some 250 KiB per simulated second of the reference
+       scenario: chunks of 1 MiB. */
+    if (sim_out_file_open(&sw->f, path, (size_t)1 << 20, err, errlen)) {
         sensors_free(sw);
         return NULL;
     }
@@ -319,6 +290,7 @@ nomem:
 
 typedef struct plot_writer {
     char path[4096];
+    const world_db *w;        /* of the instance sampled (it outlives the writer) */
     int n;
     sim_path_series *truth, *est, *cmd;
 } plot_writer;
@@ -326,6 +298,7 @@ typedef struct plot_writer {
 static int plot_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
 {
     plot_writer *pw = ctx;
+    pw->w = sim_world(s);
     int n = sim_robot_count(s);
     if (n > pw->n) {
         sim_path_series *a = realloc(pw->truth, sizeof *a * (size_t)n);
@@ -364,29 +337,23 @@ static int plot_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
 static int plot_close(void *ctx, sim_instance *s, char *err, size_t errlen)
 {
     plot_writer *pw = ctx;
-    if (!s)
+    /* The world of the samples: the instance may be gone by now. */
+    const world_db *w = s ? sim_world(s) : pw->w;
+    if (!w)
         return 0;
-    int n = sim_robot_count(s);
+    int n = w->nrobots;
     const char **names = calloc((size_t)n + 1, sizeof *names);
-    if (!names) {
+    sim_path_series *empty = pw->n < n ? calloc((size_t)n, sizeof *empty) : NULL;
+    if (!names || (pw->n < n && !empty)) {
+        free(names);
+        free(empty);
         snprintf(err, errlen, "out of memory for the path plot");
         return -1;
     }
     for (int i = 0; i < n; i++)
-        names[i] = sim_robot_name(s, i);
-    sim_path_series none = {0};
-    sim_path_series *empty = NULL;
-    if (pw->n < n) {
-        /* Closed before its first sample: empty paths. */
-        empty = calloc((size_t)n, sizeof *empty);
-        if (!empty) {
-            free(names);
-            snprintf(err, errlen, "out of memory for the path plot");
-            return -1;
-        }
-    }
-    (void)none;
-    int rc = sim_plot_paths(pw->path, sim_world(s), n, names, empty ? empty : pw->truth,
+        names[i] = w->robots[i].name;
+    /* Closed before its first sample: empty paths. */
+    int rc = sim_plot_paths(pw->path, w, n, names, empty ? empty : pw->truth,
                             empty ? empty : pw->est, empty ? empty : pw->cmd, err, errlen);
     free(empty);
     free(names);
@@ -484,7 +451,8 @@ static int frames_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
     snprintf(path, sizeof path, "%s/%06ld.png", fw->dir, fw->frames);
     /* Drawn and written on the sequence's threads while the simulation goes on. */
     if (render_sequence_draw(fw->seq, fw->rc, &fw->view, &fr, path, msg, sizeof msg)) {
-        snprintf(err, errlen, "frame %ld: %s", fw->frames, msg);
+        /* The failure may be an earlier frame's, written meanwhile: it names its file. */
+        snprintf(err, errlen, "frames: %s", msg);
         return -1;
     }
     fw->frames++;

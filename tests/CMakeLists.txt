@@ -10,9 +10,12 @@ set(MARIE_TEST_LIBS_vcart marie_sim_static)
 set(MARIE_TEST_LIBS_sensors marie_sensors_static)
 set(MARIE_TEST_LIBS_sonar marie_sensors_static)
 set(MARIE_TEST_LIBS_render marie_render_static)
-set(MARIE_TEST_LIBS_run marie_sim_static)
+# test_run loads controller plugins: every layer whole, its symbols exported
+# (sim/CMakeLists.txt, marie_plugin_host).
+set(MARIE_TEST_LIBS_run marie_plugin_host)
+set(MARIE_TEST_LIBS_sim marie_sim_static)
 
-foreach(mod world mesh plant pmc vcart sensors sonar render run)
+foreach(mod world mesh plant pmc vcart sensors sonar render run sim)
   set(exe test_${mod})
   add_executable(${exe} ${exe}.c support.c)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -31,6 +34,23 @@ foreach(mod world mesh plant pmc vcart sensors sonar render run)
   # has the install's layout), whatever MARIE_PATH the caller has set.
   set_tests_properties(${exe} PROPERTIES ENVIRONMENT_MODIFICATION "MARIE_PATH=unset:")
 endforeach()
+
+set_target_properties(test_run PROPERTIES ENABLE_EXPORTS ON)
+# The controller plugins test_run loads (tests/plugins/): modules linked with
+# no marie library, built as any plugin is (marie::plugin).
+foreach(p hold nosym oldabi)
+  add_library(plug_${p} MODULE plugins/${p}.c)
+  target_compile_options(plug_${p} PRIVATE ${MARIE_WARNINGS})
+  target_link_libraries(plug_${p} PRIVATE marie_plugin)
+  set_target_properties(plug_${p} PROPERTIES PREFIX "" OUTPUT_NAME ${p}
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+  add_dependencies(test_run plug_${p})
+endforeach()
+target_compile_definitions(test_run PRIVATE MARIE_PLUGIN_DIR="$<TARGET_FILE_DIR:plug_hold>")
+
+# The fuzz targets: their inputs replayed in every build, and short libFuzzer
+# runs in a clang tree of their own (tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)
 
 # The layering rules of docs/architecture.md ("Layers and includes") over
 # every #include of the tree, and over planted violations, which the check
@@ -59,4 +79,27 @@ add_test(NAME test_install COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh
          ${PKG_CONFIG_EXECUTABLE} ${CMAKE_GENERATOR} "${consumer_flags}")
 set_tests_properties(test_install PROPERTIES TIMEOUT 300
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0"
+  ENVIRONMENT_MODIFICATION "MARIE_PATH=unset:")
+
+# The example controllers (examples/, tests/examples/run.sh): the build
+# installed into a temporary prefix, examples/ built against it with
+# find_package(marie), each example's scenario run with the installed marie
+# (the SBC on three seeds, in worlds that hall_boxes writes, once more on
+# seed 1 and once with the SBC off), and their figures checked by
+# test_examples. Under MARIE_SANITIZE the plugins are built with the
+# sanitizers too.
+add_executable(hall_boxes examples/hall_boxes.c)
+target_compile_options(hall_boxes PRIVATE ${MARIE_WARNINGS})
+target_link_libraries(hall_boxes PRIVATE marie_world_static ${MATH_LIBRARY})
+add_executable(test_examples test_examples.c)
+target_compile_options(test_examples PRIVATE ${MARIE_WARNINGS})
+target_link_libraries(test_examples PRIVATE marie_world_static PkgConfig::CMOCKA
+                      ${MATH_LIBRARY})
+add_dependencies(test_examples marie)
+add_test(NAME test_examples COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/examples/run.sh
+         ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_COMMAND} ${CMAKE_C_COMPILER}
+         ${CMAKE_GENERATOR} $<TARGET_FILE:hall_boxes> $<TARGET_FILE:test_examples>
+         "${consumer_flags}")
+set_tests_properties(test_examples PROPERTIES TIMEOUT 600
+  ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0"
   ENVIRONMENT_MODIFICATION "MARIE_PATH=unset:")

@@ -36,9 +36,12 @@ if(NOT doc_rel MATCHES "^\\.\\./")
 endif()
 
 set(problems "")
-macro(problem where rule text)
+# A function, not a macro: a macro would expand the backslashes and
+# quotes of an include's text a second time.
+function(problem where rule text)
   list(APPEND problems "${where}: ${rule}: ${text}")
-endmacro()
+  set(problems "${problems}" PARENT_SCOPE)
+endfunction()
 
 # A file's lines as a list. CMake lists split at ';' except inside square
 # brackets and after a backslash, all common in C: those characters are

@@ -607,6 +607,103 @@ static void test_blow_up_reported(void **state)
     world_free(&w);
 }
 
+/* --- the sanity watch ------------------------------------------------------- */
+
+/*
+ * A heavy cart (mass 1000 kg, inside the documented range) with no input
+ * stands still on its tyres: it rests about 15 mm deep, and neither moves,
+ * nor turns, nor sinks. ODE's cap on the speed of contact correction once
+ * held each tyre's spring to 2.2 kN: such a cart sank through the floor at
+ * 0.13 m/s, pitched over and logged its heading as pi.
+ */
+static void test_heavy_cart_stands(void **state)
+{
+    (void)state;
+    world_db w;
+    world_flat(&w, 1, 0.9);
+    plant_override ov = plant_override_none();
+    ov.mass = 1000;
+    plant_def def = plant_default_def();
+    def.overrides = &ov;
+    plant_world *p = plant_new(&w, &def);
+    plant_robot_state s0 = state_of(p, 0);
+    print_message("heavy cart at rest: z %.4f m, pitch %.4f rad, rear load %.0f N\n", s0.z,
+                  s0.pitch, s0.wheel_load[PLANT_WHEEL_RL]);
+    assert_true(s0.z < -0.01 && s0.z > -0.03);
+    assert_true(fabs(s0.pitch) < 0.02);
+    double worst_v = 0;
+    for (int i = 0; i < 5000; i++) {
+        step(p);
+        plant_robot_state s = state_of(p, 0);
+        worst_v = fmax(worst_v, fabs(s.v));
+        assert_true(fabs(s.v) < 1e-3);
+        assert_true(fabs(remainder(s.yaw - s0.yaw, 2 * M_PI)) < 1e-6);
+        assert_true(hypot(s.x - s0.x, s.y - s0.y) < 1e-4);
+        assert_true(fabs(s.z - s0.z) < 1e-4);
+    }
+    print_message("over 5 s: |v| at most %.3g m/s\n", worst_v);
+    /* And it drives. */
+    drive(p, 0, 0.6);
+    run(p, 3.0);
+    plant_robot_state s = state_of(p, 0);
+    assert_true(s.v > 0.2 && s.x > s0.x + 0.3);
+    assert_true(fabs(s.pitch) < 0.05);
+    plant_destroy(p);
+    world_free(&w);
+}
+
+/* A cart its tyres cannot carry is refused at creation, in words. */
+static void test_overloaded_tyres_refused(void **state)
+{
+    (void)state;
+    world_db w;
+    world_flat(&w, 1, 0.9);
+    plant_override ov = plant_override_none();
+    ov.mass = 4000;
+    plant_def def = plant_default_def();
+    def.overrides = &ov;
+    char err[512] = "";
+    assert_null(plant_create(&w, &def, err, sizeof err));
+    print_message("%s\n", err);
+    assert_non_null(strstr(err, "robot 'cart0' at rest: the rear left tyre is pressed"));
+    assert_non_null(strstr(err, "more than the tyre carries"));
+    world_free(&w);
+}
+
+/*
+ * A cart whose centre of mass is 1.5 m up tips over in a curve the default
+ * cart takes at ease; the plant models a cart on its tyres only, so the run
+ * stops there with the robot, the time and the tilt, and stays stopped.
+ */
+static void test_tipping_over_reported(void **state)
+{
+    (void)state;
+    world_db w;
+    world_flat(&w, 1, 0.9);
+    w.types[0].chassis.com_height = 1.5;
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
+    const world_robot_type *t = &w.types[0];
+    char err[512] = "";
+    int i, rc = 0;
+    for (i = 0; i < 10000 && !rc; i++) {
+        drive(p, 0, 0.9);
+        steer_hold(p, 0, &t->steer_motor, 30 * DEG);
+        rc = plant_step(p, err, sizeof err);
+    }
+    print_message("%s\n", err);
+    assert_int_equal(rc, -1);
+    assert_non_null(strstr(err, "robot 'cart0' went unphysical at t = "));
+    assert_non_null(strstr(err, "the chassis is tilted"));
+    double t_fail = atof(strstr(err, "t = ") + 4);
+    assert_true(fabs(t_fail - i * 0.001) < 1e-9);
+    char again[512] = "";
+    assert_int_equal(plant_step(p, again, sizeof again), -1);
+    assert_string_equal(err, again);
+    plant_destroy(p);
+    world_free(&w);
+}
+
 /* NaN and infinity are refused at every entry. */
 /*
  * Inputs set during a step drive it with their mean, each weighted by the
@@ -949,6 +1046,9 @@ int main(void)
         cmocka_unit_test(test_override_radius),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_blow_up_reported),
+        cmocka_unit_test(test_heavy_cart_stands),
+        cmocka_unit_test(test_overloaded_tyres_refused),
+        cmocka_unit_test(test_tipping_over_reported),
         cmocka_unit_test(test_output_time_weighted),
         cmocka_unit_test(test_refuses_non_finite),
         cmocka_unit_test(test_place),

@@ -21,6 +21,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "render.h"
@@ -790,6 +791,90 @@ static void test_png_read_errors(void **state)
     render_image_free(&im);
 }
 
+/* CRC-32 of PNG chunks (ISO 3309, as zlib's crc32). */
+static uint32_t png_crc(const unsigned char *p, size_t n)
+{
+    uint32_t c = 0xffffffffu;
+    for (size_t i = 0; i < n; i++) {
+        c ^= p[i];
+        for (int k = 0; k < 8; k++)
+            c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
+    }
+    return c ^ 0xffffffffu;
+}
+
+static void put_be32(unsigned char *p, uint32_t v)
+{
+    p[0] = (unsigned char)(v >> 24);
+    p[1] = (unsigned char)(v >> 16);
+    p[2] = (unsigned char)(v >> 8);
+    p[3] = (unsigned char)v;
+}
+
+/*
+ * A 66-byte file that declares a w x h 8-bit RGB image: signature, IHDR, and
+ * an IDAT whose zlib stream stops after its first bytes (no IEND). A reader
+ * that allocates before checking the size asks for 4 w h bytes.
+ */
+static void huge_png(const char *path, uint32_t w, uint32_t h)
+{
+    unsigned char b[66] = {137, 'P', 'N', 'G', '\r', '\n', 26, '\n'};
+    put_be32(b + 8, 13);
+    memcpy(b + 12, "IHDR", 4);
+    put_be32(b + 16, w);
+    put_be32(b + 20, h);
+    memcpy(b + 24, (const unsigned char[]){8, 2, 0, 0, 0}, 5);
+    put_be32(b + 29, png_crc(b + 12, 17));
+    put_be32(b + 33, 8);
+    memcpy(b + 37, "IDAT", 4);
+    memcpy(b + 41, (const unsigned char[]){0x78, 0x01, 0xec, 0xc1, 0x01, 0x0d, 0x00, 0x00}, 8);
+    put_be32(b + 49, png_crc(b + 37, 12));
+    memcpy(b + 53, "\0\0\0\x10IDAT\x01\x02\x03\x04\x05", 13); /* a chunk cut short */
+    write_bytes(path, b, sizeof b);
+}
+
+/* The pixel limit: checked from the header, before the pixels are allocated. */
+static void test_png_pixel_limit(void **state)
+{
+    (void)state;
+    char err[512], big[256], huge[256], ok[256];
+    path_in_tmp(big, sizeof big, "big.png");
+    path_in_tmp(huge, sizeof huge, "huge.png");
+    path_in_tmp(ok, sizeof ok, "ok.png");
+    huge_png(big, 20000, 20000);
+    huge_png(huge, 50000, 50000);
+    render_image out;
+    assert_int_equal(render_png_read(big, &out, err, sizeof err), -2);
+    assert_null(out.px);
+    assert_non_null(strstr(err, big));
+    assert_non_null(strstr(err, "20000x20000 pixels (400000000) is more than the limit of "
+                                "67108864 pixels"));
+    /* Over a million a side, which libpng's own limit would refuse with another message. */
+    huge_png(huge, 2000000, 40);
+    assert_int_equal(render_png_read(huge, &out, err, sizeof err), -2);
+    assert_non_null(strstr(err, "2000000x40 pixels (80000000)"));
+    huge_png(huge, 50000, 50000);
+    assert_int_equal(render_png_read(huge, &out, err, sizeof err), -2);
+    assert_non_null(strstr(err, "50000x50000 pixels (2500000000)"));
+    /* Raised, the same file gets as far as its data, which ends early. */
+    huge_png(ok, 9000, 9000);
+    assert_int_equal(render_png_read(ok, &out, err, sizeof err), -2);
+    assert_int_equal(render_png_read_max(ok, 81000000, &out, err, sizeof err), -1);
+    assert_null(out.px);
+    assert_null(strstr(err, "more than the limit"));
+    /* The limit counts pixels: exactly at it is fine, one over is not. */
+    render_image im = pattern(64, 48);
+    render_png_def pd = render_png_default_def();
+    assert_int_equal(render_png_write(ok, &im, &pd, err, sizeof err), 0);
+    assert_int_equal(render_png_read_max(ok, 64 * 48, &out, err, sizeof err), 0);
+    render_image_free(&out);
+    assert_int_equal(render_png_read_max(ok, 64 * 48 - 1, &out, err, sizeof err), -2);
+    assert_non_null(strstr(err, "64x48 pixels (3072) is more than the limit of 3071 pixels"));
+    assert_int_equal(render_png_read_max(ok, 0, &out, err, sizeof err), -1);
+    assert_non_null(strstr(err, "at least 1"));
+    render_image_free(&im);
+}
+
 /* --- image diff ----------------------------------------------------------------- */
 
 static void test_diff_numbers(void **state)
@@ -1074,6 +1159,68 @@ static void test_diff_command(void **state)
     render_image_free(&im);
 }
 
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/*
+ * `marie diff --max-pixels`: files declaring 20000 x 20000 and 50000 x 50000
+ * pixels (1.5 GiB and 9.3 GiB as RGBA) are refused within a second, exit 2,
+ * naming the file, its size and the limit; the option raises the limit.
+ */
+static void test_diff_pixel_limit(void **state)
+{
+    (void)state;
+    char err[512], a[256], big[256], huge[256], args[2048], out[8192];
+    path_in_tmp(a, sizeof a, "limit_a.png");
+    path_in_tmp(big, sizeof big, "limit_big.png");
+    path_in_tmp(huge, sizeof huge, "limit_huge.png");
+    render_image im = pattern(64, 48);
+    render_png_def pd = render_png_default_def();
+    assert_int_equal(render_png_write(a, &im, &pd, err, sizeof err), 0);
+    render_image_free(&im);
+    huge_png(big, 20000, 20000);
+    huge_png(huge, 50000, 50000);
+    const char *files[2] = {big, huge};
+    const char *sizes[2] = {"20000x20000 pixels (400000000)", "50000x50000 pixels (2500000000)"};
+    for (int k = 0; k < 2; k++) {
+        snprintf(args, sizeof args, "'%s' diff '%s' '%s'", MARIE_EXE, a, files[k]);
+        double t0 = now_s();
+        assert_int_equal(run(args, out, sizeof out), 2);
+        double dt = now_s() - t0;
+        if (dt >= 1.0)
+            fail_msg("marie diff took %.2f s to refuse %s", dt, files[k]);
+        assert_non_null(strstr(out, files[k]));
+        assert_non_null(strstr(out, sizes[k]));
+        assert_non_null(strstr(out, "limit of 67108864 pixels"));
+        assert_non_null(strstr(out, "--max-pixels"));
+    }
+    /* Raised: the 64 x 48 image passes at 3072 and is refused at 3071. */
+    snprintf(args, sizeof args, "'%s' diff '%s' '%s' --max-pixels 3072", MARIE_EXE, a, a);
+    assert_int_equal(run(args, out, sizeof out), 0);
+    snprintf(args, sizeof args, "'%s' diff '%s' '%s' --max-pixels 3071", MARIE_EXE, a, a);
+    assert_int_equal(run(args, out, sizeof out), 2);
+    assert_non_null(strstr(out, "64x48 pixels (3072) is more than the limit of 3071 pixels"));
+    /* Raised past the big file's size, it is read and found truncated instead. */
+    snprintf(args, sizeof args, "'%s' diff '%s' '%s' --max-pixels 400000000", MARIE_EXE, a, big);
+    assert_int_equal(run(args, out, sizeof out), 2);
+    assert_null(strstr(out, "more than the limit"));
+    const char *bad[] = {"0", "-5", "4294967297", "1e6", "lots", ""};
+    for (size_t k = 0; k < sizeof bad / sizeof *bad; k++) {
+        snprintf(args, sizeof args, "'%s' diff '%s' '%s' --max-pixels '%s'", MARIE_EXE, a, a,
+                 bad[k]);
+        assert_int_equal(run(args, out, sizeof out), 2);
+        assert_non_null(strstr(out, "--max-pixels"));
+        assert_non_null(strstr(out, "an integer 1..4294967296"));
+    }
+    snprintf(args, sizeof args, "'%s' diff '%s' '%s' --max-pixels", MARIE_EXE, a, a);
+    assert_int_equal(run(args, out, sizeof out), 2);
+    assert_non_null(strstr(out, "needs a value"));
+}
+
 /* `marie render`: the goldens come out of it, whatever the thread count or backend. */
 static void test_render_command(void **state)
 {
@@ -1141,10 +1288,12 @@ int main(void)
         cmocka_unit_test(test_png_frame_encoder),
         cmocka_unit_test(test_png_frame_size),
         cmocka_unit_test(test_png_read_errors),
+        cmocka_unit_test(test_png_pixel_limit),
         cmocka_unit_test(test_diff_numbers),
         cmocka_unit_test(test_sequence),
         cmocka_unit_test(test_sequence_draw),
         cmocka_unit_test(test_diff_command),
+        cmocka_unit_test(test_diff_pixel_limit),
         cmocka_unit_test(test_render_command),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

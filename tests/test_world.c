@@ -14,6 +14,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "world.h"
 
@@ -95,6 +98,8 @@ static void test_wrong_type(void **state)
     (void)state;
     expect_error("world_wrong_type.yaml", 10, 8, "'z'", "list of 2 numbers");
     expect_error("world_quoted_number.yaml", 3, 46, "'friction'", "quoted");
+    /* Refused, not misread: found by fuzz_world (docs/fuzzing.md). */
+    expect_error("world_quote_pairs.yaml", 3, 8, "two escaped quotes", "double quotes");
 }
 
 static void test_missing_field(void **state)
@@ -168,8 +173,368 @@ static void test_robot_in_obstacle(void **state)
 static void test_syntax_error(void **state)
 {
     (void)state;
-    /* libfyaml finds the unclosed list at the end; the note names where it opened. */
-    expect_error("world_syntax.yaml", 7, 0, "line 5, column 11", NULL);
+    /* The missing ']' is found at "material" (6:3), where the list cannot go
+       on; the note names where it opened. (This test expected line 7 of the
+       6-line file: the loader added one to libfyaml's positions, which count
+       from 1 already.) */
+    expect_error("world_syntax.yaml", 6, 3, "line 5, column 11", "wrongly indented");
+}
+
+/* --- the input gate, positions, limits, large inputs ------------------------------ */
+
+/* A folder of its own for files a test writes (NUL bytes, bad UTF-8). */
+static void temp_dir(char *dir, size_t len, const char *name)
+{
+    snprintf(dir, len, "%s/tests/world_out_%s", MARIE_BINARY_DIR, name);
+    char cmd[2200];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s/robots'", dir, dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+static void write_bytes(const char *path, const void *data, size_t n)
+{
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(data, 1, n, f), n);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* Loads path as a world: -1 with a message starting "path:LINE:COL: " and holding word. */
+static void expect_load_error(const char *path, int line, int col, const char *word)
+{
+    char err[4096] = "", prefix[2200];
+    world_db w;
+    int rc = world_load(path, &w, err, sizeof err);
+    print_message("-> %s\n", err);
+    assert_int_equal(rc, -1);
+    snprintf(prefix, sizeof prefix, "%s:%d:%d: ", path, line, col);
+    if (strncmp(err, prefix, strlen(prefix)))
+        fail_msg("expected '%s...', got '%s'", prefix, err);
+    if (word && !strstr(err, word))
+        fail_msg("expected '%s' in '%s'", word, err);
+}
+
+/* Writes n bytes as DIR/NAME and loads it as a world expecting the error. */
+static void expect_bytes_error(const char *dir, const char *name, const char *data, size_t n,
+                               int line, int col, const char *word)
+{
+    char path[2200];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    write_bytes(path, data, n);
+    expect_load_error(path, line, col, word);
+}
+
+#define BYTES(s) s, sizeof s - 1
+
+static void test_input_gate(void **state)
+{
+    (void)state;
+    /* A hang (a FIFO, libfyaml's loop on '%' and a bad byte) fails the suite. */
+    alarm(60);
+    char dir[2048], path[2200];
+    temp_dir(dir, sizeof dir, "gate");
+    /* The NUL byte once ended the document: 'bogus' after it was never read. */
+    expect_bytes_error(dir, "nul.yaml", BYTES("materials:\n  c: {color: [1,1,1]}\nfloor: {extent: "
+                       "[[0,0],[9,9]], material: c}\n\0\nbogus: 1\n"), 4, 1, "NUL byte");
+    expect_bytes_error(dir, "nul_script.yaml", BYTES("duration: 1\0\nscript: []\n"), 1, 12,
+                       "NUL byte");
+    /* libfyaml looped for ever on these. */
+    expect_bytes_error(dir, "pct_ff.yaml", BYTES("%\xff"), 1, 2, "byte 0xff is not valid UTF-8");
+    expect_bytes_error(dir, "pct_80.yaml", BYTES("%\x80"), 1, 2, "byte 0x80 is not valid UTF-8");
+    expect_bytes_error(dir, "pct_cut.yaml", BYTES("%\xe2\x80"), 1, 2, "cut short");
+    expect_bytes_error(dir, "pct_surrogate.yaml", BYTES("%\xed\xa0\x80"), 1, 2, "surrogate");
+    expect_bytes_error(dir, "pct_overlong.yaml", BYTES("%\xc0\x80"), 1, 2, "overlong");
+    /* A byte 0x80..0xff at the start of a token ended the document too. */
+    expect_bytes_error(dir, "token.yaml", BYTES("materials:\n  c: {color: [1,1,1]}\n\xe9" "floor: 1\n"),
+                       3, 1, "byte 0xe9");
+    /* Columns count characters, as libfyaml's do: 'é' is one. */
+    expect_bytes_error(dir, "after_utf8.yaml", BYTES("name: \xc3\xa9t\xe9\n"), 1, 9, "byte 0xe9");
+    expect_bytes_error(dir, "control.yaml", BYTES("name: a\x07" "b\n"), 1, 8, "U+0007");
+    expect_bytes_error(dir, "c1.yaml", BYTES("name: a\xc2\x9b" "b\n"), 1, 8, "U+009B");
+    expect_bytes_error(dir, "utf16.yaml", BYTES("\xff\xfen\0a\0"), 1, 1, "UTF-16");
+    expect_bytes_error(dir, "utf16le.yaml", BYTES("n\0a\0m\0e\0"), 1, 2, "NUL byte");
+    expect_bytes_error(dir, "empty.yaml", "", 0, 1, 1, "the world file is empty");
+    /* Not regular files: refused before a byte is read, none blocks. */
+    expect_load_error(dir, 1, 1, "it is a folder");
+    snprintf(path, sizeof path, "%s/fifo.yaml", dir);
+    assert_int_equal(mkfifo(path, 0600), 0);
+    expect_load_error(path, 1, 1, "it is a FIFO");
+    expect_load_error("/dev/zero", 1, 1, "it is a character device");
+    expect_load_error("/dev/urandom", 1, 1, "it is a character device");
+    /* The size limit: 16 MiB unless MARIE_MAX_INPUT_BYTES says otherwise. */
+    snprintf(path, sizeof path, "%s/big.yaml", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "# %0*d\n", 200, 0);
+    fclose(f);
+    assert_int_equal(setenv("MARIE_MAX_INPUT_BYTES", "100", 1), 0);
+    expect_load_error(path, 1, 1, "larger than the input limit of 100 bytes");
+    assert_int_equal(setenv("MARIE_MAX_INPUT_BYTES", "lots", 1), 0);
+    expect_load_error(path, 1, 1, "MARIE_MAX_INPUT_BYTES='lots'");
+    assert_int_equal(unsetenv("MARIE_MAX_INPUT_BYTES"), 0);
+    expect_load_error(path, 1, 1, "the world file is empty");
+    /* A robot type that is not a regular file: its own message, then who wanted it. */
+    char world[2200], fifo[2200];
+    snprintf(fifo, sizeof fifo, "%s/robots/pipe.yaml", dir);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    snprintf(world, sizeof world, "%s/pipe_world.yaml", dir);
+    f = fopen(world, "w");
+    assert_non_null(f);
+    fputs("materials: {c: {color: [1, 1, 1]}}\nfloor: {extent: [[-5, -5], [5, 5]], material: c}\n"
+          "robots:\n  - {name: cart, type: pipe, pose: [0, 0, 0]}\n", f);
+    fclose(f);
+    expect_load_error(fifo, 1, 1, "it is a FIFO");
+    char err[4096];
+    world_db w;
+    assert_int_equal(world_load(world, &w, err, sizeof err), -1);
+    print_message("-> %s\n", err);
+    assert_non_null(strstr(err, "robots/pipe.yaml:1:1: cannot read the file: it is a FIFO"));
+    assert_non_null(strstr(err, "pipe_world.yaml:4:24)"));
+    alarm(0);
+}
+
+static void test_syntax_positions(void **state)
+{
+    (void)state;
+    alarm(60);
+    char dir[2048];
+    temp_dir(dir, sizeof dir, "syntax");
+    /* Once reported at 3:5, a line and a column late. */
+    expect_bytes_error(dir, "at.yaml", BYTES("x: 1\ny: @z\n"), 2, 4,
+                       "plain scalar cannot start with '@'");
+    /* Once "invalid YAML" alone: libfyaml gives no position, the scanner's stop does. */
+    expect_bytes_error(dir, "fold.yaml", BYTES("a: >0\n"), 1, 4, "indentation indicator 0");
+    expect_bytes_error(dir, "tab.yaml", BYTES("a:\n\t- 1\n"), 2, 1, "tab");
+    expect_bytes_error(dir, "quote.yaml", BYTES("a: \"x\n"), 1, 5, "without closing quote");
+    expect_bytes_error(dir, "second.yaml", BYTES("a: 1\n...\nb\n"), 3, 1, "only one YAML document");
+    expect_bytes_error(dir, "crlf.yaml", BYTES("x: 1\r\ny: @z\r\n"), 2, 4, "'@'");
+    /* A directive libfyaml does not know is a warning, and the file empty. */
+    expect_bytes_error(dir, "directive.yaml", BYTES("%FOO\n"), 1, 1, "empty");
+    /* Aliases share their nodes; what they repeat is bounded all the same. */
+    char *bomb = malloc(1 << 16);
+    assert_non_null(bomb);
+    int n = snprintf(bomb, 1 << 16, "a: &a [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n");
+    for (int i = 1; i <= 8; i++)
+        n += snprintf(bomb + n, (size_t)(1 << 16) - (size_t)n, "%c: &%c [*%c, *%c, *%c, *%c, *%c, "
+                      "*%c, *%c, *%c, *%c, *%c]\n", 'a' + i, 'a' + i, 'a' + i - 1, 'a' + i - 1,
+                      'a' + i - 1, 'a' + i - 1, 'a' + i - 1, 'a' + i - 1, 'a' + i - 1,
+                      'a' + i - 1, 'a' + i - 1, 'a' + i - 1);
+        /* 1.2 million repeated by the lines of b to f, 1.1 million more by each *f:
+       the third on line g goes past 2^22. */
+    expect_bytes_error(dir, "bomb.yaml", bomb, (size_t)n, 7, 16, "aliases repeat more than");
+    free(bomb);
+    alarm(0);
+}
+
+/* The quadratic checks once were: 15 s for 100 000 keys, 5 s for 40 000 vertices. */
+static void test_large_inputs(void **state)
+{
+    (void)state;
+    alarm(120);
+    char dir[2048], path[2200];
+    temp_dir(dir, sizeof dir, "large");
+    const int keys = 100000;
+    size_t cap = (size_t)keys * 40 + 4096, n = 0;
+    char *text = malloc(cap);
+    assert_non_null(text);
+    n += (size_t)snprintf(text + n, cap - n, "materials:\n");
+    for (int i = 0; i < keys; i++)
+        n += (size_t)snprintf(text + n, cap - n, "  m%d: {color: [1, 1, 1]}\n", i);
+    n += (size_t)snprintf(text + n, cap - n, "  m77777: {color: [0, 0, 0]}\n");
+    snprintf(path, sizeof path, "%s/keys.yaml", dir);
+    clock_t t0 = clock();
+    expect_bytes_error(dir, "keys.yaml", text, n, keys + 2, 3,
+                       "duplicate key 'm77777' (first given at line 77779)");
+    double keys_s = (double)(clock() - t0) / CLOCKS_PER_SEC;
+
+    /* A circle of 40 000 vertices, simple; then the same with two vertices swapped. */
+    const int nv = 40000;
+    cap = (size_t)nv * 48 + 4096;
+    text = realloc(text, cap);
+    assert_non_null(text);
+    for (int bad = 0; bad < 2; bad++) {
+        n = (size_t)snprintf(text, cap, "materials: {c: {color: [1, 1, 1]}}\n"
+                             "floor: {extent: [[-20, -20], [20, 20]], material: c}\n"
+                             "obstacles:\n  - {name: ring, z: [0, 1], material: c, polygon: [");
+        for (int i = 0; i < nv; i++) {
+            int k = bad && i == 100 ? 200 : bad && i == 200 ? 100 : i;
+            n += (size_t)snprintf(text + n, cap - n, "%s[%.9f, %.9f]", i ? ", " : "",
+                                  5 * cos(2 * M_PI * k / nv), 5 * sin(2 * M_PI * k / nv));
+        }
+        n += (size_t)snprintf(text + n, cap - n, "]}\n");
+        snprintf(path, sizeof path, "%s/ring%d.yaml", dir, bad);
+        write_bytes(path, text, n);
+        t0 = clock();
+        char err[2048];
+        world_db w;
+        if (bad) {
+            expect_load_error(path, 4, 51, "not a simple polygon");
+        } else {
+            if (world_load(path, &w, err, sizeof err))
+                fail_msg("%s", err);
+            assert_int_equal(w.obstacles[0].shape.n, nv);
+            world_mesh m;
+            assert_int_equal(world_mesh_world(&w, &m, err, sizeof err), 0);
+            assert_int_equal(m.ntris, 2 * nv + 2 * (nv - 2));
+            world_mesh_free(&m);
+            world_free(&w);
+        }
+        print_message("40 000 vertices (%s): %.3f s\n", bad ? "crossed" : "simple",
+                      (double)(clock() - t0) / CLOCKS_PER_SEC);
+    }
+    print_message("100 000 keys: %.3f s\n", keys_s);
+    free(text);
+    alarm(0);
+}
+
+/* The brute-force rule the sweep must agree with: every pair of non-adjacent edges. */
+static double orient3(world_vec2 a, world_vec2 b, world_vec2 c)
+{
+    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+}
+
+static bool within(world_vec2 a, world_vec2 b, world_vec2 c)
+{
+    return fmin(a.x, b.x) <= c.x && c.x <= fmax(a.x, b.x) && fmin(a.y, b.y) <= c.y &&
+           c.y <= fmax(a.y, b.y);
+}
+
+static bool brute_meet(world_vec2 a, world_vec2 b, world_vec2 c, world_vec2 d)
+{
+    double d1 = orient3(c, d, a), d2 = orient3(c, d, b), d3 = orient3(a, b, c),
+           d4 = orient3(a, b, d);
+    if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
+        return true;
+    return (d1 == 0 && within(c, d, a)) || (d2 == 0 && within(c, d, b)) ||
+           (d3 == 0 && within(a, b, c)) || (d4 == 0 && within(a, b, d));
+}
+
+static bool brute_self_intersects(const world_vec2 *v, int n)
+{
+    for (int i = 0; i < n; i++) {
+        world_vec2 a = v[i], b = v[(i + 1) % n], c = v[(i + 2) % n];
+        if (a.x == b.x && a.y == b.y)
+            return true;
+        if (orient3(a, b, c) == 0 && (b.x - a.x) * (c.x - b.x) + (b.y - a.y) * (c.y - b.y) < 0)
+            return true;
+        for (int j = i + 2; j < n; j++)
+            if (!(i == 0 && j == n - 1) && brute_meet(a, b, v[j], v[(j + 1) % n]))
+                return true;
+    }
+    return false;
+}
+
+static uint32_t xorshift(uint32_t *x)
+{
+    *x ^= *x << 13;
+    *x ^= *x >> 17;
+    *x ^= *x << 5;
+    return *x;
+}
+
+static void test_sweep_matches_pairs(void **state)
+{
+    (void)state;
+    /* Random polygons above the pairwise size (64): on a small integer grid,
+       so that collinear, touching and repeated vertices are common, and
+       star-shaped ones (mostly simple), some with a vertex repeated or moved. */
+    world_vec2 v[160];
+    uint32_t x = 12345;
+#define NEXT() xorshift(&x)
+    int simple = 0, crossed = 0;
+    for (int it = 0; it < 20000; it++) {
+        int n = 65 + (int)(NEXT() % 90), mode = (int)(NEXT() % 3);
+        for (int i = 0; i < n; i++) {
+            if (mode == 0) {
+                v[i] = (world_vec2){(double)(NEXT() % 12), (double)(NEXT() % 12)};
+            } else {
+                double a = 2 * M_PI * i / n, r = 3 + (double)(NEXT() % 700) / 100.0;
+                v[i] = (world_vec2){round(r * cos(a) * (mode == 1 ? 1 : 100)) / (mode == 1 ? 1 : 100),
+                                    round(r * sin(a) * (mode == 1 ? 1 : 100)) / (mode == 1 ? 1 : 100)};
+            }
+        }
+        if (NEXT() % 5 == 0)
+            v[NEXT() % (uint32_t)n] = v[NEXT() % (uint32_t)n];
+        if (NEXT() % 5 == 0) {
+            int k = (int)(NEXT() % (uint32_t)n);
+            v[k].x = v[(k + 1) % n].x;
+        }
+        bool want = brute_self_intersects(v, n), got = world_polygon_self_intersects(v, n);
+        if (want != got)
+            fail_msg("case %d (n %d, mode %d): pairwise says %d, the sweep %d", it, n, mode, want,
+                     got);
+        simple += !want;
+        crossed += want;
+    }
+#undef NEXT
+    print_message("%d simple, %d self-intersecting: all agree\n", simple, crossed);
+    assert_true(simple > 1000 && crossed > 1000);
+}
+
+/* Writes DIR/robots/x.yaml and loads it, expecting "FILE:LINE:COL: " and word. */
+static void expect_type_text(const char *dir, const char *text, int line, int col,
+                             const char *word)
+{
+    char path[2200], err[4096] = "", prefix[2300];
+    snprintf(path, sizeof path, "%s/robots/x.yaml", dir);
+    write_bytes(path, text, strlen(text));
+    world_robot_type t;
+    int rc = world_robot_type_load(path, &t, err, sizeof err);
+    print_message("%s-> %s\n", text, err);
+    if (rc == 0)
+        world_robot_type_free(&t);
+    assert_int_equal(rc, -1);
+    snprintf(prefix, sizeof prefix, "%s:%d:%d: ", path, line, col);
+    if (strncmp(err, prefix, strlen(prefix)) || !strstr(err, word))
+        fail_msg("expected '%s...%s', got '%s'", prefix, word, err);
+}
+
+static void test_limits(void **state)
+{
+    (void)state;
+    char dir[2048];
+    temp_dir(dir, sizeof dir, "limits");
+    /* What `marie run` refused without a location, or aborted on. */
+    expect_type_text(dir, "model: {control_rate: 1e12}\n", 1, 23,
+                     "'control_rate' must be at least 1 and at most 10000, got 1e12");
+    expect_type_text(dir, "model: {control_rate: 2500}\n", 1, 23,
+                     "at most half the PMC's servo rate, clock / 4096 = 1953.12 Hz");
+    expect_type_text(dir, "pmc: {clock: 2e7}\n", 1, 14, "'clock' must be at least 1e+06 and "
+                     "at most 8e+06, got 2e7");
+    expect_type_text(dir, "pmc: {clock: 5e5}\n", 1, 14, "'clock'");
+    expect_type_text(dir, "chassis: {rear_wheel_radius: 1e6}\n", 1, 30,
+                     "'rear_wheel_radius' must be at least 0.01 and at most 1, got 1e6");
+    expect_type_text(dir, "chassis: {com: [1e6, 0]}\n", 1, 17,
+                     "'com' x must be from -100 to 100, got 1e6");
+    expect_type_text(dir, "chassis: {com: [0.9, 0]}\n", 1, 16, "must lie over the wheels");
+    expect_type_text(dir, "chassis: {mass: 1e160}\n", 1, 17,
+                     "'mass' must be at least 0.1 and at most 1000, got 1e160");
+    expect_type_text(dir, "chassis: {mass: 1e-300}\n", 1, 17, "got 1e-300");
+    expect_type_text(dir, "chassis: {rear_wheel_mass: 1e-300}\n", 1, 28, "'rear_wheel_mass'");
+    expect_type_text(dir, "chassis: {com_height: 0}\n", 1, 23, "'com_height' must be above 0");
+    expect_type_text(dir, "chassis: {max_steer_angle: 88}\n", 1, 28, "at most 85");
+    expect_type_text(dir, "chassis: {steer_arm_length: 0.3, steer_arm_angle: 60}\n", 1, 29,
+                     "no room for a tie rod");
+    expect_type_text(dir, "pmc: {position_error_limit: 40000}\n", 1, 29, "from 1 to 32767");
+    expect_type_text(dir, "model: {steer_encoder_ticks: 10000000}\n", 1, 30,
+                     "more than the PMC's velocity register holds");
+    expect_type_text(dir, "sensors: [{name: s, type: ideal, pose: [1e20, 0, 0.3, 0]}]\n", 1, 41,
+                     "'pose' x must be from -100 to 100, got 1e20");
+    expect_type_text(dir, "sensors: [{name: s, type: ideal, rate: 1e10}]\n", 1, 40,
+                     "'rate' must be at least 0.001 and at most 100000, got 1e10");
+    expect_type_text(dir, "sensors: [{name: s, type: ideal, rate: 1e-11}]\n", 1, 40, "got 1e-11");
+    expect_type_text(dir, "sensors: [{name: s, type: sonar, speed_of_sound: 1e-300}]\n", 1, 50,
+                     "'speed_of_sound'");
+    expect_type_text(dir, "shape: [[0, 0], [1e300, 0], [0, 1]]\n", 1, 18,
+                     "'shape' x must be from -100 to 100, got 1e300");
+    /* A coordinate of 1e300 once gave a line without a column. */
+    char path[2200];
+    snprintf(path, sizeof path, "%s/far.yaml", dir);
+    const char *far = "materials: {c: {color: [1, 1, 1]}}\nfloor: {extent: [[0, 0], [10, 10]], "
+                      "material: c}\nobstacles:\n  - {name: o, z: [0, 1], material: c, polygon: "
+                      "[[1, 1], [1e300, 1], [1, 2]]}\n";
+    write_bytes(path, far, strlen(far));
+    expect_load_error(path, 4, 58, "'polygon' x must be from -10000 to 10000, got 1e300");
 }
 
 static void test_robot_type_error(void **state)
@@ -620,6 +985,11 @@ int main(void)
         cmocka_unit_test(test_duplicates),
         cmocka_unit_test(test_robot_in_obstacle),
         cmocka_unit_test(test_syntax_error),
+        cmocka_unit_test(test_input_gate),
+        cmocka_unit_test(test_syntax_positions),
+        cmocka_unit_test(test_large_inputs),
+        cmocka_unit_test(test_sweep_matches_pairs),
+        cmocka_unit_test(test_limits),
         cmocka_unit_test(test_robot_type_error),
         cmocka_unit_test(test_missing_file),
         cmocka_unit_test(test_robot_type_checks),

@@ -6,5 +6,8 @@ add_executable(marie
 target_include_directories(marie PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(marie PRIVATE ${MARIE_WARNINGS})
 target_compile_definitions(marie PRIVATE MARIE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(marie PRIVATE marie_sim_static ${MATH_LIBRARY})
+# Every layer whole, its symbols exported: controller plugins call into the
+# program (sim/CMakeLists.txt, marie_plugin_host).
+target_link_libraries(marie PRIVATE marie_plugin_host marie_yaml_static ${MATH_LIBRARY})
+set_target_properties(marie PROPERTIES ENABLE_EXPORTS ON)
 install(TARGETS marie RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

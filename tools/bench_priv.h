@@ -36,6 +36,8 @@ typedef struct bench_report {
     double scenario_rtf;           /* reference scenario, no frames */
     double scenario_rtf_frames;    /* the same with 640x480 frames at 10 Hz */
     double peak_rss_mb;            /* peak resident memory of the process */
+    double api_step_overhead;      /* CPU time stepping through sim_step() over the
+                                      instance's own loop (sim_advance_to per 50 ms) */
 } bench_report;
 
 /* Clock in seconds (CLOCK_MONOTONIC). */

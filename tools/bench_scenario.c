@@ -5,6 +5,11 @@
  * at 50 Hz, all outputs written; once without frames and once with 640x480
  * frames at 10 Hz. Each figure is the median of five runs, each in a child
  * process, so that its peak memory is its own.
+ *
+ * api_step_overhead: the same scenario's instance stepped through the API,
+ * one sim_step() per physics step, over the instance's own loop (one
+ * sim_advance_to() per 50 ms, as `marie run` does), both without writers,
+ * in CPU time of this thread, alternated five times in one process.
  */
 #include <math.h>
 #include <stdio.h>
@@ -12,6 +17,7 @@
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "sim.h"
@@ -125,6 +131,73 @@ static int median_of_runs(const char *world, double duration, bool frames, doubl
     return 0;
 }
 
+
+/* CPU time of the calling thread, s: what the instance costs, whatever else
+   the machine runs meanwhile. */
+static double thread_cpu(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* CPU seconds to simulate `duration` s of the reference scenario, stepped
+   one physics step at a time (api) or 50 ms at a time. NAN on failure. */
+static double api_run(const world_db *w, const sim_scenario *sc, bool api)
+{
+    char err[1024];
+    sim_instance *s = NULL;
+    if (sim_create(w, sc, NULL, &s, err, sizeof err)) {
+        fprintf(stderr, "bench: %s\n", err);
+        return NAN;
+    }
+    double t0 = thread_cpu();
+    sim_status st = SIM_OK;
+    if (api) {
+        while (!st && sim_time(s) < sc->duration - 1e-9)
+            st = sim_step(s);
+    } else {
+        for (int k = 1; !st && k <= (int)llround(sc->duration * 20); k++)
+            st = sim_advance_to(s, k / 20.0);
+    }
+    double t = thread_cpu() - t0;
+    sim_destroy(s);
+    return st ? NAN : t;
+}
+
+static int bench_api(bench_report *r)
+{
+    char err[2048];
+    world_db w = {0};
+    if (world_load(r->world, &w, err, sizeof err)) {
+        fprintf(stderr, "bench: %s\n", err);
+        return -1;
+    }
+    int nrobots = w.nrobots;
+    w.nrobots = 1;
+    sim_command cmd = {.on = SIM_ON_TIME, .at = 0, .kind = SIM_CMD_BICYCLE, .length = 1000,
+                       .velocity = 0.5, .acceleration = 0.25, .curvature = 1.0 / 3.0};
+    sim_robot_script rs = {.robot = 0, .ncommands = 1, .commands = &cmd,
+                           .plant = plant_override_none()};
+    snprintf(rs.name, sizeof rs.name, "%s", w.robots[0].name);
+    sim_scenario sc = {.duration = fmax(2.0, 3.0 * r->seconds), .seed = 1,
+                       .physics_rate = 1000, .log_rate = 50, .nrobots = 1, .robots = &rs};
+    double ratio[RUNS];
+    int rc = 0;
+    for (int i = 0; i < RUNS && !rc; i++) {
+        double loop = api_run(&w, &sc, false), api = api_run(&w, &sc, true);
+        ratio[i] = api / loop;
+        rc = isfinite(ratio[i]) ? 0 : -1;
+    }
+    if (!rc) {
+        qsort(ratio, RUNS, sizeof *ratio, by_value);
+        r->api_step_overhead = ratio[RUNS / 2];
+    }
+    w.nrobots = nrobots;
+    world_free(&w);
+    return rc;
+}
+
 int bench_scenario(bench_report *r)
 {
     int rc = 0;
@@ -132,5 +205,6 @@ int bench_scenario(bench_report *r)
                          &r->peak_rss_mb);
     rc |= median_of_runs(r->world, fmax(4.0, 4.0 * r->seconds), true, &r->scenario_rtf_frames,
                          NULL);
+    rc |= bench_api(r);
     return rc;
 }

@@ -42,6 +42,7 @@ static const figure figures[] = {
     F(scenario_rtf, "reference scenario, no frames", "x real time", ">= 100"),
     F(scenario_rtf_frames, "reference scenario, 640x480 frames 10 Hz", "x real time", ">= 20"),
     F(peak_rss_mb, "reference scenario peak memory", "MB", "< 100"),
+    F(api_step_overhead, "API stepping / internal loop (CPU time)", "ratio", "<= 1.05"),
 };
 #define NFIGURES (sizeof figures / sizeof figures[0])
 

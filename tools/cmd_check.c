@@ -1,23 +1,32 @@
 /*
- * cmd_check.c - `marie check WORLD`: loads and validates a world file and
- * every robot type it names, builds its obstacle mesh, prints a summary.
+ * cmd_check.c - `marie check FILE`: a world file (loaded and validated with
+ * every robot type it names, its obstacle mesh built, a summary printed) or
+ * a scenario, told apart by its top-level `world:` key (checked against its
+ * world, and every controller plugin it would load listed, none loaded).
  */
 #include <stdio.h>
 #include <string.h>
 
+#include "sim.h"
 #include "world.h"
+#include "yaml_doc.h"
 #include "cmd_priv.h"
 
 static void check_usage(FILE *f)
 {
-    fprintf(f, "usage: marie check [--quiet] WORLD\n\n"
+    fprintf(f, "usage: marie check [--quiet] WORLD|SCENARIO\n\n"
                "Loads the world file WORLD and every robot type it names, validates them\n"
                "and builds the obstacle mesh. Prints a summary: materials, obstacles,\n"
                "triangles, robot types with their sensors, and robots.\n\n"
+               "A file with a top-level 'world:' key is a scenario: it is loaded and\n"
+               "checked against its world (which is checked as above), every controller\n"
+               "plugin it names must be a readable file (none is loaded), and the summary\n"
+               "lists each plugin that `marie run` would load, with its robot, rate,\n"
+               "latency and resolved path: their code runs with your rights.\n\n"
                "  --quiet   print nothing on success\n"
                "  --help    show this help\n\n"
-               "Exit status: 0 valid, 2 invalid world or bad usage (the message on stderr\n"
-               "reads FILE:LINE:COL: what is wrong).\n");
+               "Exit status: 0 valid, 2 invalid world or scenario, a missing plugin, or bad\n"
+               "usage (the message on stderr reads FILE:LINE:COL: what is wrong).\n");
 }
 
 /* One line per robot type: its file and how many sensors of each kind. */
@@ -66,6 +75,91 @@ static void print_summary(const world_db *w, const world_mesh *m)
     printf("sensors: %d on all robots\n", nsensors);
 }
 
+/* True when the file is a YAML mapping with a top-level `world:` key. */
+static bool is_scenario(const char *path)
+{
+    char err[2048];
+    yaml_doc doc;
+    if (yaml_load_file(&doc, path, err, sizeof err))
+        return false; /* the world loader reports the problem */
+    bool yes = doc.root && doc.root->kind == YAML_MAP && yaml_get(doc.root, "world");
+    yaml_doc_free(&doc);
+    return yes;
+}
+
+static const char *trigger_word(sim_trigger on)
+{
+    return on == SIM_ON_TIME ? "at" : on == SIM_ON_AFTER ? "after" : "on";
+}
+
+static void print_scenario(const sim_scenario *sc, const world_db *w)
+{
+    printf("scenario: %s\n", sc->path);
+    printf("world: %s (%s)\n", w->name, w->path);
+    printf("duration: %g s, seed %llu, physics %g Hz, log %g Hz, frames %s\n", sc->duration,
+           (unsigned long long)sc->seed, sc->physics_rate, sc->log_rate,
+           sc->frames.enabled ? sc->frames.view : "none");
+    printf("robots: %d in the scenario, %d in the world\n", sc->nrobots, w->nrobots);
+    int nplugins = 0;
+    for (int i = 0; i < sc->nrobots; i++) {
+        const sim_robot_script *r = &sc->robots[i];
+        int count[3] = {0};
+        for (int k = 0; k < r->ncommands; k++)
+            count[r->commands[k].on == SIM_ON_TIME ? 0 : r->commands[k].on == SIM_ON_AFTER ? 2
+                                                                                          : 1]++;
+        printf("  %s: %d script step%s (%d %s, %d %s, %d %s), %d controller plugin%s\n",
+               r->name, r->ncommands, r->ncommands == 1 ? "" : "s", count[0],
+               trigger_word(SIM_ON_TIME), count[1], trigger_word(SIM_ON_BUMPER), count[2],
+               trigger_word(SIM_ON_AFTER), r->nplugins, r->nplugins == 1 ? "" : "s");
+        nplugins += r->nplugins;
+    }
+    if (!nplugins) {
+        printf("plugins: none\n");
+        return;
+    }
+    printf("plugins: %d, loaded by marie run, their code running with your rights "
+           "(marie run --no-plugins refuses them)\n", nplugins);
+    for (int i = 0; i < sc->nrobots; i++)
+        for (int k = 0; k < sc->robots[i].nplugins; k++) {
+            const sim_plugin_entry *e = &sc->robots[i].plugins[k];
+            printf("  robot %s: rate %g Hz, latency %g s, phase %g s%s, %d arg%s: %s\n",
+                   sc->robots[i].name, e->rate, e->latency, e->phase,
+                   e->truth ? ", reads the truth" : "", e->args.n, e->args.n == 1 ? "" : "s",
+                   e->path);
+        }
+}
+
+/* `marie check SCENARIO`: load, the world, bind, the plugins' files. */
+static int check_scenario(const char *path, int quiet)
+{
+    char err[2048];
+    sim_scenario sc;
+    if (sim_scenario_load(path, &sc, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        return 2;
+    }
+    world_db w = {0};
+    world_mesh m = {0};
+    int rc = 2;
+    if (sim_scenario_load_world(&sc, &w, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        sim_scenario_free(&sc);
+        return 2;
+    }
+    if (world_mesh_world(&w, &m, err, sizeof err) || sim_scenario_bind(&sc, &w, err, sizeof err) ||
+        sim_scenario_check_plugins(&sc, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+    } else {
+        if (!quiet)
+            print_scenario(&sc, &w);
+        rc = 0;
+    }
+    world_mesh_free(&m);
+    world_free(&w);
+    sim_scenario_free(&sc);
+    return rc;
+}
+
 int cmd_check(int argc, char **argv)
 {
     const char *path = NULL;
@@ -82,7 +176,7 @@ int cmd_check(int argc, char **argv)
             check_usage(stderr);
             return 2;
         } else if (path) {
-            fprintf(stderr, "marie check: one world file only ('%s' and '%s')\n", path, argv[i]);
+            fprintf(stderr, "marie check: one file only ('%s' and '%s')\n", path, argv[i]);
             return 2;
         } else {
             path = argv[i];
@@ -92,6 +186,8 @@ int cmd_check(int argc, char **argv)
         check_usage(stderr);
         return 2;
     }
+    if (is_scenario(path))
+        return check_scenario(path, quiet);
     char err[2048];
     world_db w;
     if (world_load(path, &w, err, sizeof err)) {
@@ -101,6 +197,13 @@ int cmd_check(int argc, char **argv)
     world_mesh m;
     if (world_mesh_world(&w, &m, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
+        world_free(&w);
+        return 2;
+    }
+    /* Each robot as the plant and its virtual cart will take it. */
+    if (sim_world_check(&w, err, sizeof err)) {
+        fprintf(stderr, "%s\n", err);
+        world_mesh_free(&m);
         world_free(&w);
         return 2;
     }

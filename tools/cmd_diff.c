@@ -16,20 +16,25 @@
 static void diff_usage(FILE *f)
 {
     fprintf(f,
-        "usage: marie diff A.png B.png [--tolerance N] [--max-fraction F] [--out DIFF.png [--force]]\n\n"
+        "usage: marie diff A.png B.png [--tolerance N] [--max-fraction F] [--max-pixels N]\n"
+        "                  [--out DIFF.png [--force]]\n\n"
         "Compares two PNG images pixel by pixel and prints the number of differing\n"
         "pixels, the largest channel difference (0..255) and the PSNR (dB, over R, G, B).\n\n"
         "  --tolerance N     a pixel differs when one of its R, G, B, A values differs by\n"
         "                    more than N, 0..255 (default 0)\n"
         "  --max-fraction F  pass when at most this fraction of the pixels differ, 0..1\n"
         "                    (default 0)\n"
+        "  --max-pixels N    refuse an image of more than N pixels (width x height),\n"
+        "                    checked from its header before it is read, 1..4294967296\n"
+        "                    (default 67108864, 8192 x 8192)\n"
         "  --out DIFF.png    write an image of the differences (an existing file is\n"
         "                    kept unless --force):\n"
         "                    A in dim grey, differing pixels red (brighter = larger),\n"
         "                    pixels that differ within the tolerance yellow\n"
         "  --force           replace an existing DIFF.png\n\n"
         "Exit status: 0 within tolerance, 1 not (or the sizes differ), 2 unreadable\n"
-        "input or bad usage, 3 the diff image could not be written.\n");
+        "input, an image over the pixel limit or bad usage, 3 the diff image could not\n"
+        "be written.\n");
 }
 
 int cmd_diff(int argc, char **argv)
@@ -37,10 +42,12 @@ int cmd_diff(int argc, char **argv)
     const char *path[2] = {NULL, NULL}, *out = NULL;
     bool force = false;
     render_diff_def d = render_diff_default_def();
+    long long max_pixels = RENDER_PNG_MAX_PIXELS_DEFAULT;
     int npath = 0;
     for (int i = 1; i < argc; i++) {
         const char *o = argv[i];
-        bool takes = !strcmp(o, "--tolerance") || !strcmp(o, "--max-fraction") || !strcmp(o, "--out");
+        bool takes = !strcmp(o, "--tolerance") || !strcmp(o, "--max-fraction") ||
+                     !strcmp(o, "--max-pixels") || !strcmp(o, "--out");
         if (takes && i + 1 >= argc) {
             fprintf(stderr, "marie diff: %s needs a value\n", o);
             return 2;
@@ -65,6 +72,15 @@ int cmd_diff(int argc, char **argv)
                 return 2;
             }
             d.max_fraction = v;
+        } else if (!strcmp(o, "--max-pixels")) {
+            errno = 0;
+            long long n = strtoll(argv[++i], &e, 10);
+            if (e == argv[i] || *e || errno || n < 1 || n > 65536LL * 65536LL) {
+                fprintf(stderr, "marie diff: --max-pixels %s: an integer 1..%lld\n", argv[i],
+                        65536LL * 65536LL);
+                return 2;
+            }
+            max_pixels = n;
         } else if (!strcmp(o, "--out")) {
             out = argv[++i];
         } else if (!strcmp(o, "--force")) {
@@ -91,12 +107,15 @@ int cmd_diff(int argc, char **argv)
     }
     char err[1024];
     render_image im[2] = {{0}};
-    for (int k = 0; k < 2; k++)
-        if (render_png_read(path[k], &im[k], err, sizeof err)) {
-            fprintf(stderr, "marie diff: %s\n", err);
+    for (int k = 0; k < 2; k++) {
+        int rc = render_png_read_max(path[k], max_pixels, &im[k], err, sizeof err);
+        if (rc) {
+            fprintf(stderr, "marie diff: %s%s\n", err,
+                    rc == -2 ? " (--max-pixels N raises the limit)" : "");
             render_image_free(&im[0]);
             return 2;
         }
+    }
     render_diff_result r;
     render_image dimg = {0};
     int status = 2;

@@ -1,5 +1,7 @@
-/* cmd_run.c - `marie run SCENARIO --out DIR [--force] [--no-frames] [--quiet]`. */
+/* cmd_run.c - `marie run SCENARIO --out DIR [--force] [--no-frames] [--no-plugins] [--quiet]`,
+   and `marie run SCENARIO --dry-run`. */
 #include <signal.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
@@ -18,16 +20,24 @@ static void on_signal(int sig)
 static void help(FILE *f)
 {
     fprintf(f,
-            "usage: marie run SCENARIO --out DIR [--force] [--no-frames] [--quiet]\n\n"
+            "usage: marie run SCENARIO --out DIR [--force] [--no-frames] [--no-plugins] [--quiet]\n"
+            "       marie run SCENARIO --dry-run\n\n"
             "Runs a scenario (YAML, see docs/scenario.md) on one deterministic clock and\n"
             "writes into DIR: log.csv, events.csv, sensors.jsonl, frames/NNNNNN.png (when\n"
             "the scenario asks for frames), video.mp4 (when asked and ffmpeg is installed),\n"
             "path.png and summary.json.\n\n"
+            "A scenario that names controller plugins (robots.NAME.controllers) runs their\n"
+            "code with your rights: `marie check SCENARIO` lists them first.\n\n"
             "  --out DIR     output directory; an existing non-empty one is refused\n"
             "  --force       replace the results in an existing DIR\n"
             "  --no-frames   skip frames and video whatever the scenario says\n"
+            "  --no-plugins  refuse a scenario that names controller plugins (exit 2)\n"
+            "  --dry-run     check the scenario, its world and every script step against\n"
+            "                the robots' limits, as `marie check SCENARIO` does, and stop\n"
+            "                (no --out needed, nothing written, no plugin loaded)\n"
             "  --quiet       no progress bar (it is shown only on a terminal anyway)\n\n"
-            "Exit status: 0 done, 2 bad scenario or world (FILE:LINE:COL: message),\n"
+            "Exit status: 0 done, 2 bad scenario or world, or a plugin that cannot be\n"
+            "loaded or refused to start (FILE:LINE:COL: message),\n"
             "3 runtime failure (also in summary.json), 4 interrupted (SIGINT/SIGTERM;\n"
             "everything written so far is kept and summary.json says so).\n");
 }
@@ -35,6 +45,7 @@ static void help(FILE *f)
 int cmd_run(int argc, char **argv)
 {
     const char *scenario = NULL, *out = NULL;
+    bool dry_run = false;
     sim_run_def def = sim_run_default_def();
     def.progress = isatty(STDERR_FILENO);
     for (int i = 1; i < argc; i++) {
@@ -47,8 +58,12 @@ int cmd_run(int argc, char **argv)
             def.force = true;
         } else if (!strcmp(argv[i], "--no-frames")) {
             def.no_frames = true;
+        } else if (!strcmp(argv[i], "--no-plugins")) {
+            def.no_plugins = true;
         } else if (!strcmp(argv[i], "--quiet")) {
             def.progress = false;
+        } else if (!strcmp(argv[i], "--dry-run")) {
+            dry_run = true;
         } else if (argv[i][0] == '-' || scenario) {
             fprintf(stderr, "marie run: unexpected argument '%s'\n", argv[i]);
             help(stderr);
@@ -57,7 +72,7 @@ int cmd_run(int argc, char **argv)
             scenario = argv[i];
         }
     }
-    if (!scenario || !out) {
+    if (!scenario || (!out && !dry_run)) {
         fprintf(stderr, "marie run: %s\n", !scenario ? "missing SCENARIO" : "missing --out DIR");
         help(stderr);
         return 2;
@@ -70,11 +85,28 @@ int cmd_run(int argc, char **argv)
         return 2;
     }
     world_db w = {0};
-    if (world_load(sc.world, &w, err, sizeof err) || sim_scenario_bind(&sc, &w, err, sizeof err)) {
+    world_mesh m = {0};
+    if (sim_scenario_load_world(&sc, &w, err, sizeof err) ||
+        sim_scenario_bind(&sc, &w, err, sizeof err) ||
+        (dry_run && (world_mesh_world(&w, &m, err, sizeof err) ||
+                     sim_scenario_check_plugins(&sc, err, sizeof err)))) {
         fprintf(stderr, "%s\n", err);
+        world_mesh_free(&m);
         world_free(&w);
         sim_scenario_free(&sc);
         return 2;
+    }
+    world_mesh_free(&m);
+    if (dry_run) {
+        int steps = 0;
+        for (int i = 0; i < sc.nrobots; i++)
+            steps += sc.robots[i].ncommands;
+        fprintf(stderr, "marie run: %s is valid: world %s, %d robot%s, %d script step%s "
+                "within the robots' limits (dry run: nothing run or written)\n", scenario,
+                w.name, w.nrobots, w.nrobots == 1 ? "" : "s", steps, steps == 1 ? "" : "s");
+        world_free(&w);
+        sim_scenario_free(&sc);
+        return 0;
     }
 
     struct sigaction sa = {0};

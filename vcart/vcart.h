@@ -261,6 +261,18 @@ int vcart_wheelchair(vcart *vc, const vcart_wheelchair_segment *seg, char *err,
                      size_t errlen);
 
 /*
+ * Whether a cart of definition d refuses the segment whatever it is doing:
+ * vcart_bicycle() and vcart_wheelchair() on a cart at rest without latched
+ * exceptions, no board touched. VCART_E_INVALID with the very message the
+ * cart would give (or vcart_check_def()'s, for a bad d); VCART_OK or
+ * VCART_LIMITED (what the cart at rest would apply, in err) when accepted.
+ */
+int vcart_check_bicycle(const vcart_def *d, const vcart_bicycle_segment *seg, char *err,
+                        size_t errlen);
+int vcart_check_wheelchair(const vcart_def *d, const vcart_wheelchair_segment *seg, char *err,
+                           size_t errlen);
+
+/*
  * Smooth stop where the cart is, decelerating at acceleration (m/s^2, > 0 and
  * <= max_acceleration; 0 = max_acceleration), curvature held.
  */

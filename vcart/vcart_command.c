@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "vcart_priv.h"
@@ -72,7 +73,8 @@ static int check_blocked(vcart *vc, const char *what, double v, double k, char *
     const unsigned x = vc->exceptions;
     if (x & VCART_EXC_FOLLOWING)
         return refuse(vc, VCART_E_BLOCKED, err, errlen, "%s refused: the following-error "
-                      "exception is latched; vcart_reset(VCART_EXC_FOLLOWING) first", what);
+                      "exception is latched; reset first (scenario: `reset: true`; repl: "
+                      "`reset`; C: vcart_reset(VCART_EXC_FOLLOWING))", what);
     static const struct {
         unsigned bit;
         const char *motion, *zone, *away;
@@ -86,7 +88,8 @@ static int check_blocked(vcart *vc, const char *what, double v, double k, char *
     for (int z = 0; z < VCART_ZONES; z++)
         if ((x & side[z].bit) && into[z])
             return refuse(vc, VCART_E_BLOCKED, err, errlen, "%s refused: %s is blocked by "
-                          "the %s bumper exception; %s, then vcart_reset(VCART_EXC_%s)", what,
+                          "the %s bumper exception; %s, then reset (scenario: `reset: true`; "
+                          "repl: `reset`; C: vcart_reset(VCART_EXC_%s))", what,
                           side[z].motion, side[z].zone, side[z].away,
                           z == 0 ? "FRONT" : z == 1 ? "REAR" : z == 2 ? "LEFT" : "RIGHT");
     return 0;
@@ -299,4 +302,46 @@ int vcart_stop(vcart *vc, double acceleration, char *err, size_t errlen)
     const double a = acceleration > 0.0 ? acceleration : vc->def.max_acceleration;
     notes nt = {.n = 0};
     return start(vc, 0.0, a, 0.0, vc->next.k, vc->krate_max, &nt, err, errlen);
+}
+
+/* A cart at rest that only checks commands: no board, its events dropped. */
+static vcart *probe_of(const vcart_def *d, char *err, size_t errlen)
+{
+    if (vcart_check_def(d, err, errlen))
+        return NULL;
+    vcart *vc = calloc(1, sizeof *vc);
+    if (!vc) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    vc->def = *d;
+    vc->period = 1.0 / d->control_rate;
+    /* The limits as vcart_create() works them out. */
+    vc->k_max = vcart_model_max_curvature(d);
+    vc->krate_max = fmin(d->max_curvature_rate, d->max_steer_rate / d->wheelbase);
+    return vc;
+}
+
+int vcart_check_bicycle(const vcart_def *d, const vcart_bicycle_segment *seg, char *err,
+                        size_t errlen)
+{
+    assert(d && seg);
+    vcart *vc = probe_of(d, err, errlen);
+    if (!vc)
+        return VCART_E_INVALID;
+    int rc = vcart_bicycle(vc, seg, err, errlen);
+    free(vc);
+    return rc;
+}
+
+int vcart_check_wheelchair(const vcart_def *d, const vcart_wheelchair_segment *seg, char *err,
+                           size_t errlen)
+{
+    assert(d && seg);
+    vcart *vc = probe_of(d, err, errlen);
+    if (!vc)
+        return VCART_E_INVALID;
+    int rc = vcart_wheelchair(vc, seg, err, errlen);
+    free(vc);
+    return rc;
 }

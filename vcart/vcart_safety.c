@@ -115,7 +115,8 @@ int vcart_reset(vcart *vc, unsigned which, char *err, size_t errlen)
                          vcart_zone_names[z]);
             }
         snprintf(err, errlen, "%s bumper still in contact: its exception stays latched "
-                 "until the cart has moved away", names);
+                 "until the cart has moved away; move it away (motion away from a pressed "
+                 "bumper is allowed), then reset again", names);
         return VCART_E_STILL;
     }
     return VCART_OK;

@@ -18,8 +18,13 @@
 
 /* ODE's random stream (used by its iterative solver) starts here in every plant. */
 #define PLANT_SEED 0x4d415249ul
-/* Steps (with the motors off) in which new carts settle onto their tyres. */
+/* Steps (with the motors off) in which new carts settle onto their tyres at
+   least; then on, up to SETTLE_MAX_STEPS, until every point of every chassis
+   moves slower than SETTLE_SPEED: a heavy cart on the same tyres rings
+   longer (its damping ratio falls with the square root of its mass). */
 #define SETTLE_STEPS 300
+#define SETTLE_MAX_STEPS 60000
+#define SETTLE_SPEED 1e-6
 
 plant_override plant_override_none(void)
 {
@@ -120,20 +125,54 @@ static int obstacles_of(plant_world *p, char *err, size_t errlen)
     return 0;
 }
 
+/* The robot still moving fastest at a point of its chassis, or -1 if all
+   are at rest (SETTLE_SPEED), with that speed. */
+static int still_moving(const plant_world *p, double *speed)
+{
+    int worst = -1;
+    *speed = 0;
+    for (int i = 0; i < p->nrobots; i++) {
+        const plant_robot *r = &p->robots[i];
+        const dReal *v = dBodyGetLinearVel(r->chassis), *w = dBodyGetAngularVel(r->chassis);
+        double s = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) +
+                   sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * r->reach;
+        if (s >= SETTLE_SPEED && s > *speed) {
+            *speed = s;
+            worst = i;
+        }
+    }
+    return worst;
+}
+
 /*
- * Lets the carts sink onto their tyres, then puts them back at their world
- * poses in that rest state, clock and counters at zero: a cart built level
- * on undeflected tyres would otherwise start with a settling transient that
- * can nudge a drive train held just below breakaway.
+ * Lets the carts sink onto their tyres until they are at rest, then puts
+ * them back at their world poses in that rest state, clock and counters at
+ * zero: a cart built level on undeflected tyres would otherwise start with a
+ * settling transient that can nudge a drive train held just below
+ * breakaway. A cart whose tyres do not carry it is refused.
  */
 static int settle(plant_world *p, char *err, size_t errlen)
 {
     char why[PLANT_MSG_MAX];
-    for (int i = 0; i < SETTLE_STEPS; i++)
+    double speed = 0;
+    int moving = -1;
+    /* The sanity watch judges only the tilt meanwhile (plant_watch.c). */
+    p->settling = true;
+    for (int i = 0; i < SETTLE_MAX_STEPS; i++) {
+        if (i >= SETTLE_STEPS && (moving = still_moving(p, &speed)) < 0)
+            break;
         if (plant_step(p, why, sizeof why)) {
             snprintf(err, errlen, "plant: while the carts settled at creation: %s", why);
             return -1;
         }
+    }
+    p->settling = false;
+    if (moving >= 0 && (moving = still_moving(p, &speed)) >= 0) {
+        snprintf(err, errlen, "plant: robot '%s' does not come to rest on its tyres: after "
+                 "%.3g s it still moves at %.3g m/s", p->robots[moving].name,
+                 plant_time(p), speed);
+        return -1;
+    }
     for (int i = 0; i < p->nrobots; i++) {
         plant_robot *r = &p->robots[i];
         const world_robot *where = &p->world->robots[i];
@@ -148,6 +187,10 @@ static int settle(plant_world *p, char *err, size_t errlen)
         plant_update_encoders(r);
         memset(r->bumper, 0, sizeof r->bumper);
         memset(r->bumper_force, 0, sizeof r->bumper_force);
+        if (plant_watch_rest(p, r, why, sizeof why)) {
+            snprintf(err, errlen, "plant: robot '%s' at rest: %s", r->name, why);
+            return -1;
+        }
     }
     p->steps = 0;
     p->seed = PLANT_SEED;
@@ -176,8 +219,12 @@ plant_world *plant_create(const world_db *w, const plant_def *def, char *err,
     dWorldSetERP(p->ode, 0.2);
     dWorldSetCFM(p->ode, 1e-9);
     dWorldSetAutoDisableFlag(p->ode, 0);
-    /* A robot placed into an obstacle is pushed out, not shot out. */
-    dWorldSetContactMaxCorrectingVel(p->ode, 1.0);
+    /* ODE's cap on the speed at which a contact corrects its depth is one
+       for every contact; it would cap the tyres' spring as well, at
+       PLANT_PUSH_OUT (dt k + c) = 2.2 kN with the default tyre, so that a
+       heavy cart sank through the floor. The chassis contacts keep their cap
+       by their depth (plant_collide.c); the tyres have none. */
+    dWorldSetContactMaxCorrectingVel(p->ode, dInfinity);
     spring(def->tyre_stiffness, def->tyre_damping, def->dt, &p->tyre_erp, &p->tyre_cfm);
     spring(def->bumper_stiffness, def->bumper_damping, def->dt, &p->bumper_erp, &p->bumper_cfm);
 
@@ -343,17 +390,32 @@ static int fail(plant_world *p, char *err, size_t errlen)
     return -1;
 }
 
+/* Keeps "robot 'NAME' went unphysical at t = T s: what" as the failure. */
+static int unphysical(plant_world *p, const plant_robot *r, const char *why, char *err,
+                      size_t errlen)
+{
+    snprintf(p->failure, sizeof p->failure, "robot '%s' went unphysical at t = %.6g s: %s",
+             r->name, plant_time(p), why);
+    return fail(p, err, errlen);
+}
+
 int plant_step(plant_world *p, char *err, size_t errlen)
 {
     if (p->failed)
         return fail(p, err, errlen);
     double dt = p->def.dt;
+    char why[PLANT_MSG_MAX - WORLD_NAME_MAX - 64];
     for (int i = 0; i < p->nrobots; i++) {
         plant_robot *r = &p->robots[i];
         for (int a = 0; a < WORLD_AXES; a++)
             plant_motor_begin(&r->motor[a], dt, plant_time(p) + dt);
         for (int k = 0; k < PLANT_WHEELS; k++)
             plant_wheel_contact(p, r, &r->wheel[k]);
+        /* The state the last step left, its bumpers included. */
+        if (plant_watch_before(p, r, why, sizeof why)) {
+            dJointGroupEmpty(p->group);
+            return unphysical(p, r, why, err, errlen);
+        }
         memset(r->bumper, 0, sizeof r->bumper);
         memset(r->bumper_force, 0, sizeof r->bumper_force);
     }
@@ -388,12 +450,13 @@ int plant_step(plant_world *p, char *err, size_t errlen)
     dJointGroupEmpty(p->group);
     p->steps++;
     for (int i = 0; i < p->nrobots; i++) {
-        char why[PLANT_MSG_MAX - WORLD_NAME_MAX - 48];
         if (check_robot(p, &p->robots[i], why, sizeof why)) {
             snprintf(p->failure, sizeof p->failure, "robot '%s' blew up at t = %.6g s: %s",
                      p->robots[i].name, plant_time(p), why);
             return fail(p, err, errlen);
         }
+        if (plant_watch_after(p, &p->robots[i], why, sizeof why))
+            return unphysical(p, &p->robots[i], why, err, errlen);
     }
     return 0;
 }

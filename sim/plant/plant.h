@@ -41,6 +41,15 @@ typedef struct plant_override {
 /* An override with every field NaN (changes nothing). */
 plant_override plant_override_none(void);
 
+/*
+ * Checks robot type t with the overrides ov (NULL: none) as plant_create()
+ * does: every value in its range, and a steering linkage with room for its
+ * tie rod that does not lock short of the steering stop. 0, or -1 with
+ * "robot 'NAME': what is wrong" in err, NAME being robot.
+ */
+int plant_check_type(const world_robot_type *t, const plant_override *ov, const char *robot,
+                     char *err, size_t errlen);
+
 typedef struct plant_def {
     double dt;            /* s, physics step (default 0.001) */
     double gravity;       /* m/s^2 (default 9.81) */

@@ -109,6 +109,7 @@ static void build_chassis(plant_world *p, plant_robot *r, const world_robot_type
         r->par.steer.rotor_inertia * r->par.steer.gear_ratio * r->par.steer.gear_ratio;
     centre(&total, r->com_chassis);
     r->chassis = new_body(p, &total);
+    r->body_mass = total;
     for (int k = 0; k < 3; k++)
         r->origin[k] = -r->com_chassis[k];
     for (int s = 0; s < 2; s++) {

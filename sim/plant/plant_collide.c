@@ -275,6 +275,10 @@ int plant_collide(plant_world *p, char *err, size_t errlen)
         snprintf(err, errlen, "plant: out of memory for chassis contacts");
         return -1;
     }
+    /* The depth ODE corrects at PLANT_PUSH_OUT m/s (k depth, k = erp / dt as
+       ODE works it out); a deeper contact is given that depth, as ODE's own
+       cap would do it (the world's cap is off: it would hold the tyres too). */
+    double k = (1.0 / p->def.dt) * p->bumper_erp;
     /* Joints only now: the array no longer moves under their feedback pointers. */
     for (int i = 0; i < p->ncontacts; i++) {
         plant_contact *pc = &p->contacts[i];
@@ -286,7 +290,7 @@ int plant_collide(plant_world *p, char *err, size_t errlen)
         c.surface.soft_cfm = p->bumper_cfm;
         memcpy(c.geom.pos, pc->pos, sizeof pc->pos);
         memcpy(c.geom.normal, pc->normal, sizeof pc->normal);
-        c.geom.depth = pc->depth;
+        c.geom.depth = k * pc->depth > PLANT_PUSH_OUT ? PLANT_PUSH_OUT / k : pc->depth;
         dJointID j = dJointCreateContact(p->ode, p->group, &c);
         dJointAttach(j, p->robots[pc->a].chassis, pc->b >= 0 ? p->robots[pc->b].chassis : 0);
         dJointSetFeedback(j, &pc->fb);

@@ -161,3 +161,10 @@ int plant_params_resolve(const world_robot_type *t, const plant_override *ov,
     *out = q;
     return 0;
 }
+
+int plant_check_type(const world_robot_type *t, const plant_override *ov, const char *robot,
+                     char *err, size_t errlen)
+{
+    plant_params q;
+    return plant_params_resolve(t, ov, &q, robot ? robot : t->name, err, errlen);
+}

@@ -50,6 +50,7 @@ void plant_pose_robot(plant_robot *r, double x, double y, double yaw, double ste
         r->wheel[k].dir = 0;
     }
     plant_update_encoders(r);
+    plant_watch_reset(r);
 }
 
 void plant_rest_robot(plant_robot *r)

@@ -18,9 +18,12 @@
 #include "plant_linkage_priv.h"
 
 /* Longest failure message kept for repeated calls after a blow-up. */
-#define PLANT_MSG_MAX 256
+#define PLANT_MSG_MAX 512
 /* Most contact points made between one robot and one other shape. */
 #define PLANT_PAIR_CONTACTS 8
+/* m/s, the fastest a chassis contact corrects its depth: a robot placed into
+   an obstacle is pushed out, not shot out. */
+#define PLANT_PUSH_OUT 1.0
 
 /* A robot type's mechanical values after the scenario's overrides. */
 typedef struct plant_params {
@@ -85,6 +88,7 @@ typedef struct plant_wheel {
     double drive;             /* N m s, I w + dt (t0 - friction): spin momentum */
     double rolling_force;     /* N, a free wheel's explicit rolling force */
     double contact[3];        /* m, world, the contact point of this step */
+    double depth;             /* m, how deep that point is below the floor */
 } plant_wheel;
 
 /* A polygon cut into convex pieces (itself when convex, else triangles). */
@@ -96,11 +100,23 @@ typedef struct plant_shape {
     double all[4];            /* the whole shape's box */
 } plant_shape;
 
+/* What the sanity watch (plant_watch.c) keeps of the last step. */
+typedef struct plant_watch {
+    bool valid;               /* false after a placement: nothing to compare yet */
+    bool forced;              /* the step being taken has a motor input */
+    double heading[2];        /* the chassis' x axis in the floor plane, unit */
+    double spin;              /* rad/s, the chassis' angular speed */
+    double origin[3];         /* m, world, the robot frame's origin */
+    double energy_ref;        /* J, at the start of the stretch without input */
+    double kinetic_ref;       /* J, its part of motion */
+} plant_watch;
+
 /* One robot of the plant. */
 typedef struct plant_robot {
     char name[WORLD_NAME_MAX];
     plant_params par;
     dBodyID chassis;
+    dMass body_mass;          /* the chassis body's mass, about its centre */
     double origin[3];         /* m, robot origin in the chassis body frame */
     double com_chassis[3];    /* m, chassis body centre in the robot frame */
     /* At rest on loaded tyres, found by settling at creation. */
@@ -127,6 +143,7 @@ typedef struct plant_robot {
     /* Encoder counts of the present state: the PMC reads them at every servo
        sample (four times per physics step), so they are worked out once. */
     int32_t encoder[WORLD_AXES];
+    plant_watch watch;
 } plant_robot;
 
 /* A chassis contact: robot a against obstacle (b < 0) or robot b. */
@@ -155,6 +172,7 @@ struct plant_world {
     double *robot_z;          /* scratch: each robot's origin height this step */
     double (*region_box)[4];  /* floor regions' boxes, for the tyres' material lookups */
     double tyre_erp, tyre_cfm, bumper_erp, bumper_cfm;
+    bool settling;            /* the carts settle at creation (plant.c) */
     bool failed;
     char failure[PLANT_MSG_MAX];
 };
@@ -218,6 +236,16 @@ int plant_collide(plant_world *p, char *err, size_t errlen);
 void plant_collide_feedback(plant_world *p);
 /* Bumper zone of an outward normal given in the robot frame. */
 int plant_zone_of(double nx, double ny);
+
+/* plant_watch.c: whether a robot is still a cart on its tyres (0, or -1 with
+   what is wrong in msg): before a step, after the wheels' contacts are made,
+   of the state the last step left (tyres, energy); after a step (tilt,
+   heading, speed). plant_watch_reset() forgets the last step. */
+int plant_watch_before(const plant_world *p, plant_robot *r, char *msg, size_t n);
+int plant_watch_after(const plant_world *p, plant_robot *r, char *msg, size_t n);
+void plant_watch_reset(plant_robot *r);
+/* Whether the tyres carry a robot put in its rest state (0, or -1 with msg). */
+int plant_watch_rest(const plant_world *p, const plant_robot *r, char *msg, size_t n);
 
 /* plant_linkage.c (the closed-form trapezoid is in plant_linkage.h) */
 double plant_knuckle_angle(const plant_robot *r, int side); /* rad, + left */

@@ -51,6 +51,7 @@ typedef struct snap_robot {
     bool bumper[WORLD_ZONES];
     double bumper_force[WORLD_ZONES];
     int32_t encoder[WORLD_AXES];
+    plant_watch watch;
 } snap_robot;
 
 struct plant_snapshot {
@@ -102,6 +103,7 @@ static void save_robot(const plant_robot *r, snap_robot *s)
     memcpy(s->bumper, r->bumper, sizeof s->bumper);
     memcpy(s->bumper_force, r->bumper_force, sizeof s->bumper_force);
     memcpy(s->encoder, r->encoder, sizeof s->encoder);
+    s->watch = r->watch;
 }
 
 static void restore_robot(plant_robot *r, const snap_robot *s)
@@ -149,6 +151,7 @@ static void restore_robot(plant_robot *r, const snap_robot *s)
     memcpy(r->bumper, s->bumper, sizeof r->bumper);
     memcpy(r->bumper_force, s->bumper_force, sizeof r->bumper_force);
     memcpy(r->encoder, s->encoder, sizeof r->encoder);
+    r->watch = s->watch;
 }
 
 plant_snapshot *plant_save(const plant_world *p)

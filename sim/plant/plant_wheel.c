@@ -136,6 +136,7 @@ void plant_wheel_contact(plant_world *p, plant_robot *r, plant_wheel *w)
     double pos[3], depth;
     plant_wheel_contact_point(r, w, pos, w->fdir, &depth);
     memcpy(w->contact, pos, sizeof pos);
+    w->depth = depth;
     w->joint = NULL;
     w->rolling_force = 0;
     if (!(depth > -CONTACT_MARGIN)) {

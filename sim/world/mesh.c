@@ -319,7 +319,8 @@ int world_mesh_world(const world_db *w, world_mesh *m, char *err, size_t errlen)
         char why[256] = "";
         if (world_mesh_add_prism(m, o->shape.v, o->shape.n, o->z_bottom, o->z_top,
                                (int32_t)i, why, sizeof why)) {
-            snprintf(err, errlen, "%s:%d: obstacle '%s': %s", w->path, o->line, o->name, why);
+            snprintf(err, errlen, "%s:%d:%d: obstacle '%s': %s", w->path, o->line,
+                     o->col > 0 ? o->col : 1, o->name, why);
             world_mesh_free(m);
             return -1;
         }

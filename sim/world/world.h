@@ -23,6 +23,17 @@
    give in degrees (M_PI / 180, spelled out: this header needs no M_PI). */
 #define WORLD_DEG (3.14159265358979323846 / 180.0)
 
+/*
+ * Limits of a description (docs/worlds.md, "Limits"): the loaders refuse
+ * anything beyond them with its line and column, so that what `marie
+ * check` accepts keeps ODE and Embree within what they handle. Every other
+ * numeric field has its own range in the tables of docs/worlds.md.
+ */
+#define WORLD_COORD_MAX 1e4   /* m: |x| and |y| in the world frame, and heights */
+#define WORLD_FRAME_MAX 100.0 /* m: |x|, |y| and z in a robot's frame */
+#define WORLD_RATE_MIN 1e-3   /* Hz: the lowest sensor rate */
+#define WORLD_RATE_MAX 1e5    /* Hz: the highest */
+
 /* A point or vector in the plane, metres. */
 typedef struct world_vec2 {
     double x, y;
@@ -83,6 +94,7 @@ typedef struct world_obstacle {
     double z_bottom, z_top; /* m, bottom < top */
     int material;           /* index into world_db.materials */
     int line;               /* line in the world file, for messages */
+    int col;                /* and column */
 } world_obstacle;
 
 /* --- robot types ---------------------------------------------------------- */
@@ -245,6 +257,7 @@ typedef struct world_robot_type {
     double shape_bottom;     /* m, chassis underside above the floor */
     double shape_top;        /* m, chassis top above the floor */
     world_chassis_def chassis;
+    int chassis_at[2];       /* line and column of its chassis mapping in path, 0 0 if none */
     world_motor_def drive_motor; /* each rear wheel */
     world_motor_def steer_motor; /* the steering linkage */
     world_pmc_def pmc;

@@ -11,20 +11,21 @@
 
 #include "world_load_priv.h"
 
-#define BIG HUGE_VAL
+#define C_MAX WORLD_COORD_MAX
 
 /* What the world reader carries besides the document. */
 typedef struct loader {
     yaml_doc *doc;
     world_db *w;
     char dir[WORLD_PATH_MAX]; /* directory of the world file */
+    yaml_names materials, regions, obstacles, robots, transponders; /* name -> index */
 } loader;
 
 static const yaml_field material_fields[] = {
     {"sound_reflectivity", offsetof(world_material, sound_reflectivity), 'd', 0, 1, false, 1},
     {"sound_roughness", offsetof(world_material, sound_roughness), 'd', 0, 1, false, 1},
     {"light_reflectivity", offsetof(world_material, light_reflectivity), 'd', 0, 1, false, 1},
-    {"friction", offsetof(world_material, friction), 'd', 0, BIG, false, 1},
+    {"friction", offsetof(world_material, friction), 'd', 0, 10, false, 1},
     {NULL, 0, 0, 0, 0, false, 0},
 };
 
@@ -47,6 +48,9 @@ static int read_materials(loader *L, const yaml_node *m)
         L->w->nmaterials = i + 1;
         if (yaml_string(doc, m->key[i], "material name", mat->name, sizeof mat->name))
             return -1;
+        /* Keys are unique: the name is new. */
+        if (yaml_names_add(&L->materials, mat->name, i) == -2)
+            return yaml_error(doc, m->key[i], "out of memory");
         char what[WORLD_NAME_MAX + 16];
         snprintf(what, sizeof what, "material '%s'", mat->name);
         if (yaml_read_fields(doc, m->item[i], what, material_fields, mat, extra))
@@ -77,7 +81,7 @@ static int read_material_ref(loader *L, const yaml_node *m, const char *what, in
     char name[WORLD_NAME_MAX];
     if (yaml_string(L->doc, n, "material", name, sizeof name))
         return -1;
-    *out = world_find_material(L->w, name);
+    *out = yaml_names_find(&L->materials, name);
     if (*out < 0)
         return yaml_error(L->doc, n, "%s: unknown material '%s' (not in 'materials')", what, name);
     return 0;
@@ -96,8 +100,8 @@ static int read_grid(loader *L, const yaml_node *m, world_grid *g)
         return -1;
     if (!yaml_get(m, "spacing"))
         return yaml_error(doc, m, "floor grid: missing required field 'spacing' (m)");
-    if (yaml_opt_number(doc, m, "spacing", 0, BIG, true, 1, &g->spacing) ||
-        yaml_opt_number(doc, m, "line_width", 0, BIG, true, 1, &g->line_width) ||
+    if (yaml_opt_number(doc, m, "spacing", 0.01, 1000, false, 1, &g->spacing) ||
+        yaml_opt_number(doc, m, "line_width", 1e-4, 100, false, 1, &g->line_width) ||
         yaml_opt_number(doc, m, "orientation", -360, 360, false, WORLD_DEG, &g->orientation))
         return -1;
     if (!(g->line_width < g->spacing))
@@ -106,7 +110,9 @@ static int read_grid(loader *L, const yaml_node *m, world_grid *g)
                           g->line_width, g->spacing);
     if ((n = yaml_get(m, "origin"))) {
         double xy[2];
-        if (yaml_numbers(doc, n, "origin", 2, xy))
+        static const double lo[2] = {-C_MAX, -C_MAX}, hi[2] = {C_MAX, C_MAX};
+        static const char *const names[2] = {"x", "y"};
+        if (yaml_numbers_within(doc, n, "origin", 2, lo, hi, names, xy))
             return -1;
         g->origin = (world_vec2){xy[0], xy[1]};
     }
@@ -139,9 +145,14 @@ static int read_transponders(loader *L, const yaml_node *s)
             yaml_number(doc, yaml_get(m, "y"), "y", &t->p.y))
             return -1;
         t->id = (int)id;
-        for (int j = 0; j < i; j++)
-            if (f->transponders[j].id == t->id)
-                return yaml_error(doc, yaml_get(m, "id"), "duplicate transponder id %d", t->id);
+        char key[16];
+        snprintf(key, sizeof key, "%d", t->id);
+        int first = yaml_names_add(&L->transponders, key, m->line);
+        if (first == -2)
+            return yaml_error(doc, m, "out of memory");
+        if (first >= 0)
+            return yaml_error(doc, yaml_get(m, "id"), "duplicate transponder id %d (first at "
+                              "line %d)", t->id, first);
         if (t->p.x < f->min.x || t->p.x > f->max.x || t->p.y < f->min.y || t->p.y > f->max.y)
             return yaml_error(doc, m, "transponder %d at (%g, %g) lies outside the floor extent",
                               t->id, t->p.x, t->p.y);
@@ -168,16 +179,19 @@ static int read_regions(loader *L, const yaml_node *s)
         snprintf(r->name, sizeof r->name, "region%d", i);
         if ((n = yaml_get(m, "name")) && yaml_string(doc, n, "name", r->name, sizeof r->name))
             return -1;
-        for (int j = 0; j < i; j++)
-            if (!strcmp(f->regions[j].name, r->name))
-                return yaml_error(doc, n ? n : m, "duplicate floor region name '%s'", r->name);
+        int first = yaml_names_add(&L->regions, r->name, m->line);
+        if (first == -2)
+            return yaml_error(doc, m, "out of memory");
+        if (first >= 0)
+            return yaml_error(doc, n ? n : m, "duplicate floor region name '%s' (first at "
+                              "line %d)", r->name, first);
         char what[WORLD_NAME_MAX + 16];
         snprintf(what, sizeof what, "floor region '%s'", r->name);
         if (read_material_ref(L, m, what, &r->material))
             return -1;
         if (!(n = yaml_get(m, "polygon")))
             return yaml_error(doc, m, "%s: missing required field 'polygon'", what);
-        if (world_yaml_polygon(doc, n, "polygon", &r->shape))
+        if (world_yaml_polygon(doc, n, "polygon", C_MAX, &r->shape))
             return -1;
         f->nregions = i + 1;
     }
@@ -199,8 +213,10 @@ static int read_floor(loader *L, const yaml_node *m)
     if (e->kind != YAML_SEQ || e->n != 2)
         return yaml_error(doc, e, "'extent' must be [[xmin, ymin], [xmax, ymax]] in m");
     double lo[2], hi[2];
-    if (yaml_numbers(doc, e->item[0], "extent", 2, lo) ||
-        yaml_numbers(doc, e->item[1], "extent", 2, hi))
+    static const double cmin[2] = {-C_MAX, -C_MAX}, cmax[2] = {C_MAX, C_MAX};
+    static const char *const names[2] = {"x", "y"};
+    if (yaml_numbers_within(doc, e->item[0], "extent", 2, cmin, cmax, names, lo) ||
+        yaml_numbers_within(doc, e->item[1], "extent", 2, cmin, cmax, names, hi))
         return -1;
     if (!(lo[0] < hi[0] && lo[1] < hi[1]))
         return yaml_error(doc, e, "'extent': the first corner must be below and left of the "
@@ -234,18 +250,21 @@ static int read_obstacles(loader *L, const yaml_node *s)
         if (yaml_expect_map(doc, m, "obstacle") || yaml_check_keys(doc, m, "obstacle", keys))
             return -1;
         o->line = m->line;
+        o->col = m->col;
         snprintf(o->name, sizeof o->name, "obstacle%d", i);
         if ((n = yaml_get(m, "name")) && yaml_string(doc, n, "name", o->name, sizeof o->name))
             return -1;
-        for (int j = 0; j < i; j++)
-            if (!strcmp(w->obstacles[j].name, o->name))
-                return yaml_error(doc, n ? n : m, "duplicate obstacle name '%s' (first at line %d)",
-                                  o->name, w->obstacles[j].line);
+        int first = yaml_names_add(&L->obstacles, o->name, i);
+        if (first == -2)
+            return yaml_error(doc, m, "out of memory");
+        if (first >= 0)
+            return yaml_error(doc, n ? n : m, "duplicate obstacle name '%s' (first at line %d)",
+                              o->name, w->obstacles[first].line);
         char what[WORLD_NAME_MAX + 16];
         snprintf(what, sizeof what, "obstacle '%s'", o->name);
         if (!(n = yaml_get(m, "polygon")))
             return yaml_error(doc, m, "%s: missing required field 'polygon'", what);
-        if (world_yaml_polygon(doc, n, "polygon", &o->shape))
+        if (world_yaml_polygon(doc, n, "polygon", C_MAX, &o->shape))
             return -1;
         w->nobstacles = i + 1;
         if (!(n = yaml_get(m, "z")))
@@ -256,6 +275,9 @@ static int read_obstacles(loader *L, const yaml_node *s)
         if (z[0] < 0.0)
             return yaml_error(doc, n->item[0], "%s: 'z' bottom must be >= 0 m (the floor), got %g",
                               what, z[0]);
+        if (z[1] > C_MAX)
+            return yaml_error(doc, n->item[1], "%s: 'z' top must be at most %g m, got %g", what,
+                              C_MAX, z[1]);
         if (!(z[0] < z[1]))
             return yaml_error(doc, n, "%s: 'z' bottom (%g m) must be below top (%g m)", what,
                               z[0], z[1]);
@@ -374,62 +396,27 @@ static int resolve_type(loader *L, const yaml_node *n, const char *robot, int *o
     return 0;
 }
 
-/* The robot's outline in world coordinates (caller frees). */
-static world_vec2 *placed_shape(const world_db *w, const world_robot *r)
-{
-    const world_polygon *s = &w->types[r->type].shape;
-    world_vec2 *v = malloc(sizeof *v * (size_t)s->n);
-    if (!v)
-        return NULL;
-    double c = cos(r->yaw), sn = sin(r->yaw);
-    for (int i = 0; i < s->n; i++)
-        v[i] = (world_vec2){r->x + c * s->v[i].x - sn * s->v[i].y,
-                          r->y + sn * s->v[i].x + c * s->v[i].y};
-    return v;
-}
-
-/* Refuses a robot off the floor, inside an obstacle or on another robot. */
+/* Refuses a robot off the floor, inside an obstacle or on an earlier robot. */
 static int check_placement(loader *L, const yaml_node *at, int k)
 {
     const world_db *w = L->w;
     const world_robot *r = &w->robots[k];
-    const world_robot_type *t = &w->types[r->type];
-    world_vec2 *v = placed_shape(w, r);
-    if (!v)
+    world_place_conflict why;
+    int rc = world_place_check(w, k, r->x, r->y, r->yaw, NULL, k, &why);
+    if (rc < 0)
         return yaml_error(L->doc, at, "out of memory");
-    int rc = 0;
-    for (int i = 0; i < t->shape.n && !rc; i++)
-        if (v[i].x < w->floor.min.x || v[i].x > w->floor.max.x || v[i].y < w->floor.min.y ||
-            v[i].y > w->floor.max.y)
-            rc = yaml_error(L->doc, at, "robot '%s' at (%g, %g) reaches outside the floor extent",
-                            r->name, r->x, r->y);
-    for (int i = 0; i < w->nobstacles && !rc; i++) {
-        const world_obstacle *o = &w->obstacles[i];
-        /* Only obstacles at the height of the chassis can be hit by it. */
-        if (!(o->z_bottom < t->shape_top && o->z_top > t->shape_bottom))
-            continue;
-        if (world_polygons_overlap(v, t->shape.n, o->shape.v, o->shape.n))
-            rc = yaml_error(L->doc, at, "robot '%s' at (%g, %g) overlaps obstacle '%s' "
-                                        "(line %d); move the robot to free floor",
-                            r->name, r->x, r->y, o->name, o->line);
-    }
-    for (int j = 0; j < k && !rc; j++) {
-        const world_robot *q = &w->robots[j];
-        const world_robot_type *qt = &w->types[q->type];
-        if (!(qt->shape_bottom < t->shape_top && qt->shape_top > t->shape_bottom))
-            continue;
-        world_vec2 *u = placed_shape(w, q);
-        if (!u) {
-            rc = yaml_error(L->doc, at, "out of memory");
-            break;
-        }
-        if (world_polygons_overlap(v, t->shape.n, u, qt->shape.n))
-            rc = yaml_error(L->doc, at, "robot '%s' at (%g, %g) overlaps robot '%s' (line %d)",
-                            r->name, r->x, r->y, q->name, q->line);
-        free(u);
-    }
-    free(v);
-    return rc;
+    if (rc == 0)
+        return 0;
+    if (why.off_floor)
+        return yaml_error(L->doc, at, "robot '%s' at (%g, %g) reaches outside the floor extent",
+                          r->name, r->x, r->y);
+    if (why.obstacle >= 0)
+        return yaml_error(L->doc, at, "robot '%s' at (%g, %g) overlaps obstacle '%s' "
+                                      "(line %d); move the robot to free floor",
+                          r->name, r->x, r->y, w->obstacles[why.obstacle].name,
+                          w->obstacles[why.obstacle].line);
+    return yaml_error(L->doc, at, "robot '%s' at (%g, %g) overlaps robot '%s' (line %d)", r->name,
+                      r->x, r->y, w->robots[why.robot].name, w->robots[why.robot].line);
 }
 
 static int read_robots(loader *L, const yaml_node *s)
@@ -455,17 +442,20 @@ static int read_robots(loader *L, const yaml_node *s)
         n = yaml_get(m, "name");
         if (yaml_string(doc, n, "name", r->name, sizeof r->name))
             return -1;
-        for (int j = 0; j < i; j++)
-            if (!strcmp(w->robots[j].name, r->name))
-                return yaml_error(doc, n, "duplicate robot name '%s' (first at line %d)",
-                                  r->name, w->robots[j].line);
-        for (int j = 0; j < w->nobstacles; j++)
-            if (!strcmp(w->obstacles[j].name, r->name))
-                return yaml_error(doc, n, "robot name '%s' is already the name of an obstacle "
-                                          "(line %d)", r->name, w->obstacles[j].line);
+        int first = yaml_names_add(&L->robots, r->name, i);
+        if (first == -2)
+            return yaml_error(doc, m, "out of memory");
+        if (first >= 0)
+            return yaml_error(doc, n, "duplicate robot name '%s' (first at line %d)",
+                              r->name, w->robots[first].line);
+        if ((first = yaml_names_find(&L->obstacles, r->name)) >= 0)
+            return yaml_error(doc, n, "robot name '%s' is already the name of an obstacle "
+                                      "(line %d)", r->name, w->obstacles[first].line);
         double pose[3];
         const yaml_node *pn = yaml_get(m, "pose");
-        if (yaml_numbers(doc, pn, "pose", 3, pose) ||
+        static const double lo[3] = {-C_MAX, -C_MAX, -360}, hi[3] = {C_MAX, C_MAX, 360};
+        static const char *const names[3] = {"x", "y", "yaw"};
+        if (yaml_numbers_within(doc, pn, "pose", 3, lo, hi, names, pose) ||
             resolve_type(L, yaml_get(m, "type"), r->name, &r->type))
             return -1;
         r->x = pose[0];
@@ -536,6 +526,11 @@ int world_load(const char *path, world_db *out, char *err, size_t errlen)
     else
         snprintf(L.dir, sizeof L.dir, ".");
     int rc = read_world(&L, doc.root);
+    yaml_names_free(&L.materials);
+    yaml_names_free(&L.regions);
+    yaml_names_free(&L.obstacles);
+    yaml_names_free(&L.robots);
+    yaml_names_free(&L.transponders);
     yaml_doc_free(&doc);
     if (rc) {
         world_free(&w);
@@ -545,7 +540,8 @@ int world_load(const char *path, world_db *out, char *err, size_t errlen)
     return 0;
 }
 
-int world_yaml_polygon(yaml_doc *doc, const yaml_node *n, const char *field, world_polygon *out)
+int world_yaml_polygon(yaml_doc *doc, const yaml_node *n, const char *field, double max_abs,
+                       world_polygon *out)
 {
     if (yaml_expect_seq(doc, n, field))
         return -1;
@@ -562,7 +558,9 @@ int world_yaml_polygon(yaml_doc *doc, const yaml_node *n, const char *field, wor
             return yaml_error(doc, p, "vertex %d of '%s' must be a pair [x, y] in metres", i,
                               field);
         }
-        if (yaml_numbers(doc, p, field, 2, xy)) {
+        const double lo[2] = {-max_abs, -max_abs}, hi[2] = {max_abs, max_abs};
+        static const char *const names[2] = {"x", "y"};
+        if (yaml_numbers_within(doc, p, field, 2, lo, hi, names, xy)) {
             free(v);
             return -1;
         }

@@ -13,8 +13,10 @@
  */
 int world_load_sensors(yaml_doc *doc, const yaml_node *root, world_robot_type *t);
 
-/* Reads a polygon: at least 3 [x, y] pairs, simple; returns it counter-clockwise. */
-int world_yaml_polygon(yaml_doc *doc, const yaml_node *n, const char *field, world_polygon *out);
+/* Reads a polygon: at least 3 [x, y] pairs, each coordinate within
+   +-max_abs m, simple; returns it counter-clockwise. */
+int world_yaml_polygon(yaml_doc *doc, const yaml_node *n, const char *field, double max_abs,
+                       world_polygon *out);
 
 /*
  * world_find_data() for the loader: on failure, looked holds the places

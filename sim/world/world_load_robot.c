@@ -12,42 +12,46 @@
 #include "world_load_priv.h"
 #include "yaml_doc.h"
 
-#define BIG HUGE_VAL
 #define D(type, field) offsetof(type, field), 'd'
 #define I(type, field) offsetof(type, field), 'i'
+#define DEG WORLD_DEG
 
+/*
+ * The ranges of docs/worlds.md: what the plant (ODE), the PMC board and the
+ * virtual cart handle. A scenario's plant overrides have the same ranges.
+ */
 static const yaml_field chassis_fields[] = {
-    {"wheelbase", D(world_chassis_def, wheelbase), 0, BIG, true, 1},
-    {"rear_track", D(world_chassis_def, rear_track), 0, BIG, true, 1},
-    {"kingpin_track", D(world_chassis_def, kingpin_track), 0, BIG, true, 1},
-    {"rear_left_wheel_radius", D(world_chassis_def, rear_left_wheel_radius), 0, BIG, true, 1},
-    {"rear_right_wheel_radius", D(world_chassis_def, rear_right_wheel_radius), 0, BIG, true, 1},
-    {"front_wheel_radius", D(world_chassis_def, front_wheel_radius), 0, BIG, true, 1},
-    {"wheel_width", D(world_chassis_def, wheel_width), 0, BIG, true, 1},
-    {"rear_wheel_mass", D(world_chassis_def, rear_wheel_mass), 0, BIG, true, 1},
-    {"front_wheel_mass", D(world_chassis_def, front_wheel_mass), 0, BIG, true, 1},
-    {"knuckle_offset", D(world_chassis_def, knuckle_offset), 0, BIG, false, 1},
-    {"steer_arm_length", D(world_chassis_def, steer_arm_length), 0, BIG, true, 1},
-    {"steer_arm_angle", D(world_chassis_def, steer_arm_angle), -89, 89, false, WORLD_DEG},
-    {"max_steer_angle", D(world_chassis_def, max_steer_angle), 0, 89, true, WORLD_DEG},
-    {"mass", D(world_chassis_def, mass), 0, BIG, true, 1},
-    {"com_height", D(world_chassis_def, com_height), 0, BIG, false, 1},
+    {"wheelbase", D(world_chassis_def, wheelbase), 0.05, 10, false, 1},
+    {"rear_track", D(world_chassis_def, rear_track), 0.05, 10, false, 1},
+    {"kingpin_track", D(world_chassis_def, kingpin_track), 0.05, 10, false, 1},
+    {"rear_left_wheel_radius", D(world_chassis_def, rear_left_wheel_radius), 0.01, 1, false, 1},
+    {"rear_right_wheel_radius", D(world_chassis_def, rear_right_wheel_radius), 0.01, 1, false, 1},
+    {"front_wheel_radius", D(world_chassis_def, front_wheel_radius), 0.01, 1, false, 1},
+    {"wheel_width", D(world_chassis_def, wheel_width), 0.005, 1, false, 1},
+    {"rear_wheel_mass", D(world_chassis_def, rear_wheel_mass), 0.01, 100, false, 1},
+    {"front_wheel_mass", D(world_chassis_def, front_wheel_mass), 0.01, 100, false, 1},
+    {"knuckle_offset", D(world_chassis_def, knuckle_offset), 0, 1, false, 1},
+    {"steer_arm_length", D(world_chassis_def, steer_arm_length), 0.005, 1, false, 1},
+    {"steer_arm_angle", D(world_chassis_def, steer_arm_angle), -89, 89, false, DEG},
+    {"max_steer_angle", D(world_chassis_def, max_steer_angle), 0, 85, true, DEG},
+    {"mass", D(world_chassis_def, mass), 0.1, 1000, false, 1},
+    {"com_height", D(world_chassis_def, com_height), 0, 10, true, 1},
     {NULL, 0, 0, 0, 0, false, 0},
 };
 
 static const yaml_field motor_fields[] = {
-    {"resistance", D(world_motor_def, resistance), 0, BIG, true, 1},
-    {"inductance", D(world_motor_def, inductance), 0, BIG, true, 1},
-    {"torque_constant", D(world_motor_def, torque_constant), 0, BIG, true, 1},
-    {"emf_constant", D(world_motor_def, emf_constant), 0, BIG, true, 1},
-    {"rotor_inertia", D(world_motor_def, rotor_inertia), 0, BIG, false, 1},
-    {"gear_ratio", D(world_motor_def, gear_ratio), 1, BIG, false, 1},
+    {"resistance", D(world_motor_def, resistance), 1e-3, 1000, false, 1},
+    {"inductance", D(world_motor_def, inductance), 1e-6, 1, false, 1},
+    {"torque_constant", D(world_motor_def, torque_constant), 1e-4, 10, false, 1},
+    {"emf_constant", D(world_motor_def, emf_constant), 1e-4, 10, false, 1},
+    {"rotor_inertia", D(world_motor_def, rotor_inertia), 0, 1, false, 1},
+    {"gear_ratio", D(world_motor_def, gear_ratio), 1, 10000, false, 1},
     {"gear_efficiency", D(world_motor_def, gear_efficiency), 0, 1, true, 1},
-    {"supply_voltage", D(world_motor_def, supply_voltage), 0, BIG, true, 1},
-    {"static_friction", D(world_motor_def, static_friction), 0, BIG, false, 1},
-    {"kinetic_friction", D(world_motor_def, kinetic_friction), 0, BIG, false, 1},
-    {"viscous_friction", D(world_motor_def, viscous_friction), 0, BIG, false, 1},
-    {"encoder_ticks", I(world_motor_def, encoder_ticks), 1, 1 << 24, false, 1},
+    {"supply_voltage", D(world_motor_def, supply_voltage), 0, 1000, true, 1},
+    {"static_friction", D(world_motor_def, static_friction), 0, 1000, false, 1},
+    {"kinetic_friction", D(world_motor_def, kinetic_friction), 0, 1000, false, 1},
+    {"viscous_friction", D(world_motor_def, viscous_friction), 0, 1000, false, 1},
+    {"encoder_ticks", I(world_motor_def, encoder_ticks), 1, 10000000, false, 1},
     {NULL, 0, 0, 0, 0, false, 0},
 };
 
@@ -61,25 +65,40 @@ static const yaml_field pid_fields[] = {
 };
 
 static const yaml_field model_fields[] = {
-    {"wheelbase", D(world_control_model_def, wheelbase), 0, BIG, true, 1},
-    {"rear_track", D(world_control_model_def, rear_track), 0, BIG, true, 1},
-    {"kingpin_track", D(world_control_model_def, kingpin_track), 0, BIG, true, 1},
-    {"wheel_radius", D(world_control_model_def, wheel_radius), 0, BIG, true, 1},
-    {"steer_arm_length", D(world_control_model_def, steer_arm_length), 0, BIG, true, 1},
-    {"steer_arm_angle", D(world_control_model_def, steer_arm_angle), -89, 89, false, WORLD_DEG},
-    {"drive_gear_ratio", D(world_control_model_def, drive_gear_ratio), 1, BIG, false, 1},
-    {"steer_gear_ratio", D(world_control_model_def, steer_gear_ratio), 1, BIG, false, 1},
-    {"drive_encoder_ticks", I(world_control_model_def, drive_encoder_ticks), 1, 1 << 24, false, 1},
-    {"steer_encoder_ticks", I(world_control_model_def, steer_encoder_ticks), 1, 1 << 24, false, 1},
-    {"control_rate", D(world_control_model_def, control_rate), 0, BIG, true, 1},
-    {"max_speed", D(world_control_model_def, max_speed), 0, BIG, true, 1},
-    {"max_acceleration", D(world_control_model_def, max_acceleration), 0, BIG, true, 1},
-    {"max_curvature", D(world_control_model_def, max_curvature), 0, BIG, true, 1},
-    {"max_curvature_rate", D(world_control_model_def, max_curvature_rate), 0, BIG, true, 1},
-    {"max_steer_rate", D(world_control_model_def, max_steer_rate), 0, BIG, true, WORLD_DEG},
-    {"following_error", D(world_control_model_def, following_error), 0, BIG, true, 1},
+    {"wheelbase", D(world_control_model_def, wheelbase), 0.05, 10, false, 1},
+    {"rear_track", D(world_control_model_def, rear_track), 0.05, 10, false, 1},
+    {"kingpin_track", D(world_control_model_def, kingpin_track), 0.05, 10, false, 1},
+    {"wheel_radius", D(world_control_model_def, wheel_radius), 0.01, 1, false, 1},
+    {"steer_arm_length", D(world_control_model_def, steer_arm_length), 0.005, 1, false, 1},
+    {"steer_arm_angle", D(world_control_model_def, steer_arm_angle), -89, 89, false, DEG},
+    {"drive_gear_ratio", D(world_control_model_def, drive_gear_ratio), 1, 10000, false, 1},
+    {"steer_gear_ratio", D(world_control_model_def, steer_gear_ratio), 1, 10000, false, 1},
+    {"drive_encoder_ticks", I(world_control_model_def, drive_encoder_ticks), 1, 10000000, false, 1},
+    {"steer_encoder_ticks", I(world_control_model_def, steer_encoder_ticks), 1, 10000000, false, 1},
+    {"control_rate", D(world_control_model_def, control_rate), 1, 10000, false, 1},
+    {"max_speed", D(world_control_model_def, max_speed), 0, 20, true, 1},
+    {"max_acceleration", D(world_control_model_def, max_acceleration), 0, 100, true, 1},
+    {"max_curvature", D(world_control_model_def, max_curvature), 0, 100, true, 1},
+    {"max_curvature_rate", D(world_control_model_def, max_curvature_rate), 0, 1000, true, 1},
+    {"max_steer_rate", D(world_control_model_def, max_steer_rate), 0, 5000, true, DEG},
+    {"following_error", D(world_control_model_def, following_error), 0, 10, true, 1},
     {NULL, 0, 0, 0, 0, false, 0},
 };
+
+/* The first of the nodes that exists (where a message about derived values points). */
+static const yaml_node *first_of(const yaml_node *a, const yaml_node *b, const yaml_node *c)
+{
+    return a ? a : b ? b : c;
+}
+
+/* The first of n nodes that exists, else fallback. */
+static const yaml_node *first_in(const yaml_node *const *nodes, int n, const yaml_node *fallback)
+{
+    for (int i = 0; i < n; i++)
+        if (nodes[i])
+            return nodes[i];
+    return fallback;
+}
 
 static int read_motor(yaml_doc *doc, const yaml_node *m, const char *what, world_motor_def *d)
 {
@@ -99,7 +118,7 @@ static int read_chassis(yaml_doc *doc, const yaml_node *m, world_chassis_def *c)
     /* rear_wheel_radius sets both rear wheels; the per-side keys refine it. */
     double r = NAN;
     if (yaml_expect_map(doc, m, "chassis") ||
-        yaml_opt_number(doc, m, "rear_wheel_radius", 0, BIG, true, 1, &r))
+        yaml_opt_number(doc, m, "rear_wheel_radius", 0.01, 1, false, 1, &r))
         return -1;
     if (!isnan(r))
         c->rear_left_wheel_radius = c->rear_right_wheel_radius = r;
@@ -108,10 +127,36 @@ static int read_chassis(yaml_doc *doc, const yaml_node *m, world_chassis_def *c)
     const yaml_node *com = yaml_get(m, "com");
     double xy[2];
     if (com) {
-        if (yaml_numbers(doc, com, "com", 2, xy))
+        static const double lo[2] = {-WORLD_FRAME_MAX, -WORLD_FRAME_MAX},
+                            hi[2] = {WORLD_FRAME_MAX, WORLD_FRAME_MAX};
+        static const char *const names[2] = {"x", "y"};
+        if (yaml_numbers_within(doc, com, "com", 2, lo, hi, names, xy))
             return -1;
         c->com = (world_vec2){xy[0], xy[1]};
     }
+    return 0;
+}
+
+/*
+ * What the ranges alone do not say: the centre of mass over the wheels
+ * (else the cart tips over when it is put down), and room for the steering
+ * linkage's tie rod between the arms.
+ */
+static int check_chassis(yaml_doc *doc, const yaml_node *m, const world_chassis_def *c)
+{
+    const yaml_node *com = yaml_get(m, "com");
+    double half = 0.5 * fmin(c->rear_track, c->kingpin_track);
+    if (!(c->com.x > 0.0 && c->com.x < c->wheelbase && fabs(c->com.y) < half))
+        return yaml_error(doc, first_of(com, yaml_get(m, "wheelbase"), m),
+                          "chassis: 'com' [%g, %g] m must lie over the wheels: x between the "
+                          "axles (0 and wheelbase %g m, both excluded), |y| below half the "
+                          "narrower track (%g m)", c->com.x, c->com.y, c->wheelbase, half);
+    if (!(c->kingpin_track - 2.0 * c->steer_arm_length * sin(c->steer_arm_angle) > 0.0))
+        return yaml_error(doc, first_of(yaml_get(m, "steer_arm_length"),
+                                        yaml_get(m, "steer_arm_angle"), m),
+                          "chassis: steering arms of %g m at %g deg meet before the kingpin "
+                          "track of %g m: no room for a tie rod", c->steer_arm_length,
+                          c->steer_arm_angle / DEG, c->kingpin_track);
     return 0;
 }
 
@@ -119,11 +164,11 @@ static int read_pmc(yaml_doc *doc, const yaml_node *m, world_pmc_def *p)
 {
     static const char *const keys[] = {"clock", "dac_bits", "position_error_limit", "pid", NULL};
     if (yaml_expect_map(doc, m, "pmc") || yaml_check_keys(doc, m, "pmc", keys) ||
-        yaml_opt_number(doc, m, "clock", 0, BIG, true, 1, &p->clock_hz))
+        yaml_opt_number(doc, m, "clock", 1e6, 8e6, false, 1, &p->clock_hz))
         return -1;
     int bits = p->dac_bits, limit = p->position_error_limit;
     if (yaml_opt_int(doc, m, "dac_bits", 8, 12, &bits) ||
-        yaml_opt_int(doc, m, "position_error_limit", 1, 0x7fffffff, &limit))
+        yaml_opt_int(doc, m, "position_error_limit", 1, 32767, &limit))
         return -1;
     if (bits != 8 && bits != 12)
         return yaml_error(doc, yaml_get(m, "dac_bits"),
@@ -176,6 +221,71 @@ static void model_follow_plant(world_robot_type *t, const yaml_node *model)
 #undef FOLLOW
 }
 
+/*
+ * The control model against the board and itself: a control cycle at most
+ * half the PMC's servo rate (clock / 2048), a tie rod between the model's
+ * arms, the turning centre outside the kingpin track, and set-point speeds
+ * the LM628's velocity register holds (at most 2^14 counts per servo
+ * sample) with a margin: the outer rear wheel at max_speed on the tightest
+ * turn, the driven knuckle at twice max_steer_rate.
+ */
+static int check_model(yaml_doc *doc, const yaml_node *root, const world_robot_type *t)
+{
+    const yaml_node *model = yaml_get(root, "model"), *pmc = yaml_get(root, "pmc"),
+                    *chassis = yaml_get(root, "chassis");
+    const world_control_model_def *c = &t->model;
+    const double max_rate = t->pmc.clock_hz / 2048.0 / 2.0;
+    if (c->control_rate > max_rate)
+        return yaml_error(doc, first_of(yaml_get(model, "control_rate"), yaml_get(pmc, "clock"),
+                                        model ? model : root),
+                          "model: 'control_rate' %g Hz must be at most half the PMC's servo "
+                          "rate, clock / 4096 = %g Hz", c->control_rate, max_rate);
+    if (!(c->kingpin_track - 2.0 * c->steer_arm_length * sin(c->steer_arm_angle) > 0.0))
+        return yaml_error(doc, first_of(yaml_get(model, "steer_arm_length"),
+                                        yaml_get(model, "steer_arm_angle"),
+                                        model ? model : chassis ? chassis : root),
+                          "model: steering arms of %g m at %g deg meet before the kingpin "
+                          "track of %g m: no room for a tie rod", c->steer_arm_length,
+                          c->steer_arm_angle / DEG, c->kingpin_track);
+    if (!(c->max_curvature * c->kingpin_track / 2.0 < 1.0))
+        return yaml_error(doc, first_of(yaml_get(model, "max_curvature"),
+                                        yaml_get(model, "kingpin_track"),
+                                        model ? model : chassis ? chassis : root),
+                          "model: 'max_curvature' %g 1/m puts the turning centre inside the "
+                          "kingpin track of %g m: it must be below 2 / kingpin_track = %g 1/m",
+                          c->max_curvature, c->kingpin_track, 2.0 / c->kingpin_track);
+    const double reg = 16384.0 * t->pmc.clock_hz / 2048.0 / 2.0; /* counts/s, halved */
+    const double drive = c->max_speed * (1.0 + c->max_curvature * c->rear_track / 2.0) *
+                         c->drive_encoder_ticks * c->drive_gear_ratio /
+                         (2.0 * M_PI * c->wheel_radius);
+    const yaml_node *dm = yaml_get(root, "drive_motor"), *sm = yaml_get(root, "steer_motor");
+    const yaml_node *drive_at[] = {yaml_get(model, "drive_encoder_ticks"),
+                                   yaml_get(model, "drive_gear_ratio"),
+                                   yaml_get(dm, "encoder_ticks"), yaml_get(dm, "gear_ratio"),
+                                   yaml_get(model, "max_speed"), yaml_get(model, "wheel_radius")};
+    const yaml_node *steer_at[] = {yaml_get(model, "steer_encoder_ticks"),
+                                   yaml_get(model, "steer_gear_ratio"),
+                                   yaml_get(sm, "encoder_ticks"), yaml_get(sm, "gear_ratio"),
+                                   yaml_get(model, "max_steer_rate")};
+    if (drive > reg)
+        return yaml_error(doc, first_in(drive_at, 6, model ? model : root),
+                          "model: the rear wheels' encoders would count %g ticks/s at "
+                          "max_speed %g m/s (drive_encoder_ticks %d x drive_gear_ratio %g over "
+                          "a %g m wheel): more than the PMC's velocity register holds with a "
+                          "margin, %g ticks/s", drive, c->max_speed, c->drive_encoder_ticks,
+                          c->drive_gear_ratio, c->wheel_radius, reg);
+    const double steer = 2.0 * c->max_steer_rate * c->steer_encoder_ticks *
+                         c->steer_gear_ratio / (2.0 * M_PI);
+    if (steer > reg)
+        return yaml_error(doc, first_in(steer_at, 5, model ? model : root),
+                          "model: the steering encoder would count %g ticks/s at twice "
+                          "max_steer_rate %g deg/s (steer_encoder_ticks %d x steer_gear_ratio "
+                          "%g): more than the PMC's velocity register holds with a margin, "
+                          "%g ticks/s", steer, c->max_steer_rate / DEG, c->steer_encoder_ticks,
+                          c->steer_gear_ratio, reg);
+    return 0;
+}
+
 /* Reads a whole robot-type document into t (already holding the defaults). */
 static int read_type(yaml_doc *doc, const yaml_node *root, world_robot_type *t)
 {
@@ -194,13 +304,14 @@ static int read_type(yaml_doc *doc, const yaml_node *root, world_robot_type *t)
         return yaml_error(doc, n, "'description' must be text");
     if ((n = yaml_get(root, "shape"))) {
         world_polygon shape;
-        if (world_yaml_polygon(doc, n, "shape", &shape))
+        if (world_yaml_polygon(doc, n, "shape", WORLD_FRAME_MAX, &shape))
             return -1;
         free(t->shape.v);
         t->shape = shape;
     }
-    if (yaml_opt_number(doc, root, "shape_bottom", 0, BIG, false, 1, &t->shape_bottom) ||
-        yaml_opt_number(doc, root, "shape_top", 0, BIG, true, 1, &t->shape_top))
+    if (yaml_opt_number(doc, root, "shape_bottom", 0, WORLD_FRAME_MAX, false, 1,
+                        &t->shape_bottom) ||
+        yaml_opt_number(doc, root, "shape_top", 0, WORLD_FRAME_MAX, true, 1, &t->shape_top))
         return -1;
     if (!(t->shape_bottom < t->shape_top)) {
         n = yaml_get(root, "shape_top");
@@ -211,6 +322,12 @@ static int read_type(yaml_doc *doc, const yaml_node *root, world_robot_type *t)
     }
     if ((n = yaml_get(root, "chassis")) && read_chassis(doc, n, &t->chassis))
         return -1;
+    if (check_chassis(doc, n ? n : root, &t->chassis))
+        return -1;
+    if (n) {
+        t->chassis_at[0] = n->line;
+        t->chassis_at[1] = n->col;
+    }
     if ((n = yaml_get(root, "drive_motor")) && read_motor(doc, n, "drive_motor", &t->drive_motor))
         return -1;
     if ((n = yaml_get(root, "steer_motor")) && read_motor(doc, n, "steer_motor", &t->steer_motor))
@@ -221,6 +338,8 @@ static int read_type(yaml_doc *doc, const yaml_node *root, world_robot_type *t)
     if (n && yaml_read_fields(doc, n, "model", model_fields, &t->model, NULL))
         return -1;
     model_follow_plant(t, n);
+    if (check_model(doc, root, t))
+        return -1;
     return world_load_sensors(doc, root, t);
 }
 

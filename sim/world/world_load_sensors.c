@@ -10,58 +10,60 @@
 
 #include "world_load_priv.h"
 
-#define BIG HUGE_VAL
 #define D(field) offsetof(world_sensor_def, field), 'd'
 #define I(field) offsetof(world_sensor_def, field), 'i'
 #define END {NULL, 0, 0, 0, 0, false, 0}
+#define FRAME WORLD_FRAME_MAX
+#define RANGE_MAX WORLD_COORD_MAX /* m, the farthest a ray is followed */
 
+/* The ranges of docs/worlds.md: what the sensors and Embree handle. */
 static const yaml_field ideal_fields[] = {
-    {"min_range", D(u.laser.min_range), 0, BIG, false, 1},
-    {"max_range", D(u.laser.max_range), 0, BIG, true, 1},
+    {"min_range", D(u.laser.min_range), 0, RANGE_MAX, false, 1},
+    {"max_range", D(u.laser.max_range), 0, RANGE_MAX, true, 1},
     END,
 };
 
 static const yaml_field laser_fields[] = {
     {"fov", D(u.laser.fov), 0, 360, true, WORLD_DEG},
     {"beams", I(u.laser.beams), 1, 100000, false, 1},
-    {"min_range", D(u.laser.min_range), 0, BIG, false, 1},
-    {"max_range", D(u.laser.max_range), 0, BIG, true, 1},
-    {"range_noise", D(u.laser.range_noise), 0, BIG, false, 1},
-    {"intensity_threshold", D(u.laser.intensity_threshold), 0, BIG, false, 1},
+    {"min_range", D(u.laser.min_range), 0, RANGE_MAX, false, 1},
+    {"max_range", D(u.laser.max_range), 0, RANGE_MAX, true, 1},
+    {"range_noise", D(u.laser.range_noise), 0, 100, false, 1},
+    {"intensity_threshold", D(u.laser.intensity_threshold), 0, 1e6, false, 1},
     END,
 };
 
 /* Sonar parameters, also accepted in a ring's "params" (group excepted). */
 static const yaml_field sonar_fields[] = {
-    {"frequency", D(u.sonar.frequency), 0, BIG, true, 1},
-    {"radius", D(u.sonar.radius), 0, BIG, true, 1},
-    {"min_range", D(u.sonar.min_range), 0, BIG, false, 1},
-    {"max_range", D(u.sonar.max_range), 0, BIG, true, 1},
-    {"threshold", D(u.sonar.threshold), -BIG, BIG, false, 1},
+    {"frequency", D(u.sonar.frequency), 1000, 1e6, false, 1},
+    {"radius", D(u.sonar.radius), 1e-4, 1, false, 1},
+    {"min_range", D(u.sonar.min_range), 0, 1000, false, 1},
+    {"max_range", D(u.sonar.max_range), 0, 1000, true, 1},
+    {"threshold", D(u.sonar.threshold), -300, 300, false, 1},
     {"rays", I(u.sonar.rays), 1, 100000, false, 1},
     {"max_reflections", I(u.sonar.max_reflections), 1, 8, false, 1},
     {"temperature", D(u.sonar.temperature), -50, 60, false, 1},
     {"humidity", D(u.sonar.humidity), 0, 1, false, 1},
-    {"absorption", D(u.sonar.absorption), -BIG, BIG, false, 1},
-    {"speed_of_sound", D(u.sonar.speed_of_sound), -BIG, BIG, false, 1},
-    {"tof_noise", D(u.sonar.tof_noise), 0, BIG, false, 1},
-    {"threshold_noise", D(u.sonar.threshold_noise), 0, BIG, false, 1},
+    {"absorption", D(u.sonar.absorption), -1000, 1000, false, 1},
+    {"speed_of_sound", D(u.sonar.speed_of_sound), -10000, 10000, false, 1},
+    {"tof_noise", D(u.sonar.tof_noise), 0, 1, false, 1},
+    {"threshold_noise", D(u.sonar.threshold_noise), 0, 100, false, 1},
     {"group", I(u.sonar.group), 0, 1000, false, 1},
     END,
 };
 
 static const yaml_field collision_fields[] = {
-    {"margin", D(u.collision.margin), 0, BIG, false, 1},
+    {"margin", D(u.collision.margin), 0, 10, false, 1},
     END,
 };
 
 static const yaml_field gridline_fields[] = {
-    {"width", D(u.gridline.width), 0, BIG, true, 1},
+    {"width", D(u.gridline.width), 1e-4, 10, false, 1},
     END,
 };
 
 static const yaml_field transponder_fields[] = {
-    {"radius", D(u.transponder.radius), 0, BIG, true, 1},
+    {"radius", D(u.transponder.radius), 1e-4, 100, false, 1},
     END,
 };
 
@@ -76,18 +78,30 @@ static const char *const common_keys[] = {"name", "type", "pose", "pitch", "rate
 static const char *const collision_keys[] = {"name", "type", "pose", "pitch", "rate",
                                              "zone", NULL};
 
+/* The sensors read so far: their names, and room in t->sensors. */
+typedef struct sensor_list {
+    yaml_names names; /* name -> line where it was given */
+    int cap;
+} sensor_list;
+
 static int add_sensor(yaml_doc *doc, const yaml_node *at, world_robot_type *t,
-                      const world_sensor_def *d)
+                      sensor_list *list, const world_sensor_def *d)
 {
-    for (int i = 0; i < t->nsensors; i++)
-        if (!strcmp(t->sensors[i].name, d->name))
-            return yaml_error(doc, at, "duplicate sensor name '%s' in robot type '%s'",
-                              d->name, t->name);
-    world_sensor_def *s = realloc(t->sensors, sizeof *s * (size_t)(t->nsensors + 1));
-    if (!s)
+    int first = yaml_names_add(&list->names, d->name, at->line);
+    if (first == -2)
         return yaml_error(doc, at, "out of memory");
-    t->sensors = s;
-    s[t->nsensors++] = *d;
+    if (first >= 0)
+        return yaml_error(doc, at, "duplicate sensor name '%s' in robot type '%s' (first at "
+                          "line %d)", d->name, t->name, first);
+    if (t->nsensors == list->cap) {
+        int cap = list->cap ? 2 * list->cap : 16;
+        world_sensor_def *s = realloc(t->sensors, sizeof *s * (size_t)cap);
+        if (!s)
+            return yaml_error(doc, at, "out of memory");
+        t->sensors = s;
+        list->cap = cap;
+    }
+    t->sensors[t->nsensors++] = *d;
     return 0;
 }
 
@@ -104,11 +118,18 @@ static int check_ranges(yaml_doc *doc, const yaml_node *m, const world_sensor_de
     } else {
         return 0;
     }
-    if (lo < hi)
-        return 0;
-    const yaml_node *n = yaml_get(m, "max_range") ? yaml_get(m, "max_range") : m;
-    return yaml_error(doc, n, "sensor '%s': min_range (%g m) must be below max_range (%g m)",
-                      d->name, lo, hi);
+    if (!(lo < hi)) {
+        const yaml_node *n = yaml_get(m, "max_range") ? yaml_get(m, "max_range") : m;
+        return yaml_error(doc, n, "sensor '%s': min_range (%g m) must be below max_range "
+                          "(%g m)", d->name, lo, hi);
+    }
+    /* A speed of sound of its own must be one air or water could have. */
+    double c = d->u.sonar.speed_of_sound;
+    if (d->kind == WORLD_SENSOR_SONAR && c > 0.0 && c < 100.0)
+        return yaml_error(doc, yaml_get(m, "speed_of_sound") ? yaml_get(m, "speed_of_sound") : m,
+                          "sensor '%s': 'speed_of_sound' %g m/s must be 0 or less (from the "
+                          "temperature) or from 100 to 10000 m/s", d->name, c);
+    return 0;
 }
 
 static int read_zone(yaml_doc *doc, const yaml_node *n, world_zone *out)
@@ -124,7 +145,8 @@ static int read_zone(yaml_doc *doc, const yaml_node *n, world_zone *out)
                       n->kind == YAML_SCALAR ? n->text : "a collection");
 }
 
-static int read_sensor(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
+static int read_sensor(yaml_doc *doc, const yaml_node *m, world_robot_type *t,
+                       sensor_list *list)
 {
     if (yaml_expect_map(doc, m, "sensor"))
         return -1;
@@ -152,27 +174,26 @@ static int read_sensor(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
     const char *const *extra = kind == WORLD_SENSOR_COLLISION ? collision_keys : common_keys;
     if (yaml_read_fields(doc, m, what, kind_fields[kind], &d, extra) ||
         yaml_opt_number(doc, m, "pitch", -90, 90, false, WORLD_DEG, &d.pitch) ||
-        yaml_opt_number(doc, m, "rate", 0, BIG, true, 1, &d.rate))
+        yaml_opt_number(doc, m, "rate", WORLD_RATE_MIN, WORLD_RATE_MAX, false, 1, &d.rate))
         return -1;
     const yaml_node *n;
     if ((n = yaml_get(m, "pose"))) {
         double pose[4];
-        if (yaml_numbers(doc, n, "pose", 4, pose))
+        static const double lo[4] = {-FRAME, -FRAME, 0, -360}, hi[4] = {FRAME, FRAME, FRAME, 360};
+        static const char *const names[4] = {"x", "y", "z (the mount's height)", "yaw"};
+        if (yaml_numbers_within(doc, n, "pose", 4, lo, hi, names, pose))
             return -1;
         d.x = pose[0];
         d.y = pose[1];
         d.z = pose[2];
         d.yaw = pose[3] * WORLD_DEG;
-        if (d.z < 0.0)
-            return yaml_error(doc, n->item[2], "sensor '%s': mount height z must be >= 0 m, "
-                                               "got %g", d.name, d.z);
     }
     if (kind == WORLD_SENSOR_COLLISION && (n = yaml_get(m, "zone")) &&
         read_zone(doc, n, &d.u.collision.zone))
         return -1;
     if (check_ranges(doc, m, &d))
         return -1;
-    return add_sensor(doc, name, t, &d);
+    return add_sensor(doc, name, t, list, &d);
 }
 
 /* Distance along the ray c + s (cos a, sin a) to the outline, or -1 if none. */
@@ -194,7 +215,8 @@ static double ray_to_outline(const world_polygon *p, world_vec2 c, double a)
 }
 
 /* Expands one ring into count sonar sensors (see docs/worlds.md). */
-static int read_ring(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
+static int read_ring(yaml_doc *doc, const yaml_node *m, world_robot_type *t,
+                     sensor_list *list)
 {
     static const char *const keys[] = {"name", "count", "centre", "radius", "z", "yaw",
                                        "groups", "rate", "pitch", "params", NULL};
@@ -210,9 +232,9 @@ static int read_ring(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
     double z = 0.0, yaw0 = 0.0, radius = NAN;
     if (yaml_opt_int(doc, m, "count", 1, 999, &count) ||
         yaml_opt_int(doc, m, "groups", 1, count, &groups) ||
-        yaml_opt_number(doc, m, "z", 0, BIG, false, 1, &z) ||
+        yaml_opt_number(doc, m, "z", 0, FRAME, false, 1, &z) ||
         yaml_opt_number(doc, m, "yaw", -360, 360, false, WORLD_DEG, &yaw0) ||
-        yaml_opt_number(doc, m, "radius", 0, BIG, true, 1, &radius))
+        yaml_opt_number(doc, m, "radius", 0, FRAME, true, 1, &radius))
         return -1;
     /* Default centre: the middle of the shape's bounding box. */
     world_vec2 lo = t->shape.v[0], hi = t->shape.v[0];
@@ -225,7 +247,9 @@ static int read_ring(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
     world_vec2 c = {0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y)};
     if ((n = yaml_get(m, "centre"))) {
         double xy[2];
-        if (yaml_numbers(doc, n, "centre", 2, xy))
+        static const double lo[2] = {-FRAME, -FRAME}, hi[2] = {FRAME, FRAME};
+        static const char *const names[2] = {"x", "y"};
+        if (yaml_numbers_within(doc, n, "centre", 2, lo, hi, names, xy))
             return -1;
         c = (world_vec2){xy[0], xy[1]};
     }
@@ -235,7 +259,7 @@ static int read_ring(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
                           c.x, c.y);
     world_sensor_def base;
     world_sensor_default(&base, WORLD_SENSOR_SONAR);
-    if (yaml_opt_number(doc, m, "rate", 0, BIG, true, 1, &base.rate) ||
+    if (yaml_opt_number(doc, m, "rate", WORLD_RATE_MIN, WORLD_RATE_MAX, false, 1, &base.rate) ||
         yaml_opt_number(doc, m, "pitch", -90, 90, false, WORLD_DEG, &base.pitch))
         return -1;
     if ((n = yaml_get(m, "params"))) {
@@ -261,29 +285,42 @@ static int read_ring(yaml_doc *doc, const yaml_node *m, world_robot_type *t)
         d.z = z;
         d.yaw = a;
         d.u.sonar.group = i % groups;
-        if (add_sensor(doc, m, t, &d))
+        if (add_sensor(doc, m, t, list, &d))
             return -1;
     }
     return 0;
 }
 
-int world_load_sensors(yaml_doc *doc, const yaml_node *root, world_robot_type *t)
+static int read_all(yaml_doc *doc, const yaml_node *root, world_robot_type *t,
+                    sensor_list *sl)
 {
     const yaml_node *list = yaml_get(root, "sensors"), *ring = yaml_get(root, "sonar_ring");
+    for (int i = 0; i < t->nsensors; i++)
+        if (yaml_names_add(&sl->names, t->sensors[i].name, 0) == -2)
+            return yaml_error(doc, root, "out of memory");
+    sl->cap = t->nsensors;
     if (list && !yaml_is_null(list)) {
         if (yaml_expect_seq(doc, list, "sensors"))
             return -1;
         for (int i = 0; i < list->n; i++)
-            if (read_sensor(doc, list->item[i], t))
+            if (read_sensor(doc, list->item[i], t, sl))
                 return -1;
     }
     if (!ring)
         return 0;
     /* One ring as a mapping, or several as a list of them. */
     if (ring->kind != YAML_SEQ)
-        return read_ring(doc, ring, t);
+        return read_ring(doc, ring, t, sl);
     for (int i = 0; i < ring->n; i++)
-        if (read_ring(doc, ring->item[i], t))
+        if (read_ring(doc, ring->item[i], t, sl))
             return -1;
     return 0;
+}
+
+int world_load_sensors(yaml_doc *doc, const yaml_node *root, world_robot_type *t)
+{
+    sensor_list sl = {.cap = 0};
+    int rc = read_all(doc, root, t, &sl);
+    yaml_names_free(&sl.names);
+    return rc;
 }

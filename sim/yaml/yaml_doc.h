@@ -6,6 +6,12 @@
  *
  * Every reader reports "FILE:LINE:COL: message" into the error buffer of the
  * yaml_doc and returns -1; the loaders stop at the first error.
+ *
+ * The input gate: before libfyaml sees a byte, a file must be a regular file
+ * (not a folder, FIFO, device or socket), at most yaml_max_input_bytes()
+ * long, and UTF-8 text without NUL bytes or control characters other than
+ * tab, line feed and carriage return; anything else is refused with the
+ * line and column of the offending byte.
  */
 #ifndef MARIE_YAML_DOC_H
 #define MARIE_YAML_DOC_H
@@ -18,6 +24,7 @@ typedef enum yaml_kind { YAML_SCALAR, YAML_SEQ, YAML_MAP } yaml_kind;
 typedef struct yaml_node {
     yaml_kind kind;
     int line, col;    /* 1-based position of the node's first character */
+    long size;        /* nodes in this subtree, counting what aliases repeat */
     char *text;       /* scalar: its text, NUL-terminated */
     bool plain;       /* scalar: unquoted (so "null", ".nan" keep their YAML meaning) */
     int n;            /* sequence items or mapping pairs */
@@ -35,11 +42,32 @@ typedef struct yaml_doc {
     size_t errlen;
 } yaml_doc;
 
+/* Default of the input size limit: 16 MiB. */
+#define YAML_MAX_INPUT_DEFAULT ((size_t)16 << 20)
+
+/* Nodes that aliases may repeat in one document, in all. */
+#define YAML_MAX_ALIASED_NODES (1L << 22)
+
+/*
+ * The input size limit in bytes: the environment variable
+ * MARIE_MAX_INPUT_BYTES (a whole number of bytes, 1 or more) or
+ * YAML_MAX_INPUT_DEFAULT. 0 with a message in err when the variable is
+ * malformed.
+ */
+size_t yaml_max_input_bytes(char *err, size_t errlen);
+
 /* Parses the file into doc. 0, or -1 with "FILE:LINE:COL: message" in err. */
 int yaml_load_file(yaml_doc *doc, const char *path, char *err, size_t errlen);
+
+/*
+ * The same for text already in memory (len bytes, NUL not needed), through
+ * the same gate; name is the file name of the messages and must outlive doc.
+ */
+int yaml_load_text(yaml_doc *doc, const char *name, const char *text, size_t len, char *err,
+                   size_t errlen);
 void yaml_doc_free(yaml_doc *doc);
 
-/* Writes "FILE:LINE:COL: message" about node n (or the file if NULL); returns -1. */
+/* Writes "FILE:LINE:COL: message" about node n (the file's 1:1 if NULL); returns -1. */
 int yaml_error(yaml_doc *doc, const yaml_node *n, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 
@@ -102,5 +130,32 @@ int yaml_read_fields(yaml_doc *doc, const yaml_node *m, const char *what,
 /* Reads a sequence of exactly n finite numbers. */
 int yaml_numbers(yaml_doc *doc, const yaml_node *n, const char *field, int count,
                  double *out);
+
+/*
+ * The same, number i within [lo[i], hi[i]] (arrays of count); names[i]
+ * names it in messages ("x", "yaw"), or names is NULL ("element i").
+ */
+int yaml_numbers_within(yaml_doc *doc, const yaml_node *n, const char *field, int count,
+                        const double *lo, const double *hi, const char *const *names,
+                        double *out);
+
+/*
+ * A set of names, each with a value >= 0, for duplicate checks and look-ups
+ * in constant time (keys of a large mapping, anchors, obstacle names).
+ * Names are copied. Start from a zeroed set; free with yaml_names_free().
+ */
+typedef struct yaml_names {
+    struct yaml_name_slot *slot;
+    size_t cap, n;
+} yaml_names;
+
+/* Adds name with value when absent: -1 (added), else the value already held;
+   -2 when out of memory. */
+int yaml_names_add(yaml_names *s, const char *name, int value);
+/* The value of name, or -1. */
+int yaml_names_find(const yaml_names *s, const char *name);
+/* Adds name or replaces its value: 0, or -2 when out of memory. */
+int yaml_names_set(yaml_names *s, const char *name, int value);
+void yaml_names_free(yaml_names *s);
 
 #endif

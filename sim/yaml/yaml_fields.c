@@ -145,15 +145,14 @@ int yaml_opt_number(yaml_doc *doc, const yaml_node *m, const char *key, double l
     double v;
     if (yaml_number(doc, n, key, &v))
         return -1;
-    if (open_lo ? !(v > lo) : !(v >= lo)) {
+    /* The message gives the whole range, whichever end is passed. */
+    if ((open_lo ? !(v > lo) : !(v >= lo)) || !(v <= hi)) {
         if (hi < HUGE_VAL)
             return yaml_error(doc, n, "'%s' must be %s %g and at most %g, got %s", key,
                               open_lo ? "above" : "at least", lo, hi, n->text);
         return yaml_error(doc, n, "'%s' must be %s %g, got %s", key,
                           open_lo ? "above" : "at least", lo, n->text);
     }
-    if (!(v <= hi))
-        return yaml_error(doc, n, "'%s' must be at most %g, got %s", key, hi, n->text);
     *out = v * scale;
     return 0;
 }
@@ -183,6 +182,25 @@ int yaml_numbers(yaml_doc *doc, const yaml_node *n, const char *field, int count
     for (int i = 0; i < count; i++)
         if (yaml_number(doc, n->item[i], field, &out[i]))
             return -1;
+    return 0;
+}
+
+int yaml_numbers_within(yaml_doc *doc, const yaml_node *n, const char *field, int count,
+                        const double *lo, const double *hi, const char *const *names,
+                        double *out)
+{
+    if (yaml_numbers(doc, n, field, count, out))
+        return -1;
+    for (int i = 0; i < count; i++)
+        if (!(out[i] >= lo[i] && out[i] <= hi[i])) {
+            char which[32];
+            if (names)
+                snprintf(which, sizeof which, "%s", names[i]);
+            else
+                snprintf(which, sizeof which, "element %d", i + 1);
+            return yaml_error(doc, n->item[i], "'%s' %s must be from %g to %g, got %s", field,
+                              which, lo[i], hi[i], n->item[i]->text);
+        }
     return 0;
 }
 

@@ -7,7 +7,8 @@
 #      PKG_CONFIG_PATH, and `pkg-config --static` against the archives alone,
 #      and runs each;
 #   3. moves P elsewhere and runs its marie from a folder outside the source
-#      tree with MARIE_PATH unset (the demo scenario; a robot type from the
+#      tree with MARIE_PATH unset (the demo scenario; a controller plugin
+#      built with the package's flags and no library; a robot type from the
 #      data folder, then from MARIE_PATH; the places an unknown type and a
 #      missing bench world were looked for);
 #   4. checks that the source tree's path is in none of the installed
@@ -138,6 +139,34 @@ mkdir "$tmp/work"
 cd "$tmp/work"
 logged "$tmp/run.log" "$M/bin/marie" run "$M/share/marie/worlds/demo.yaml" --out "$tmp/demo" --force
 [ -s "$tmp/demo/summary.json" ] || fail "marie run wrote no summary.json"
+
+# A controller plugin built against the package as docs/api.md says: its
+# headers, no library (its calls resolve in the marie that loads it).
+step "a controller plugin built with pkg-config --cflags, loaded by the moved marie"
+# shellcheck disable=SC2046
+logged "$tmp/plugin.log" "$cc" -std=c17 -Wall -Wextra $flags -shared -fPIC \
+    -o "$tmp/work/hold.so" "$src/tests/plugins/hold.c" \
+    $(PKG_CONFIG_PATH=$M${libdir#"$P"}/pkgconfig "$pkgconfig" --cflags marie)
+if readelf -d "$tmp/work/hold.so" | grep -q 'NEEDED.*libmarie_'; then
+    fail "the plugin needs a shared libmarie: the process would hold two copies"
+fi
+cat >"$tmp/work/plugin.yaml" <<YAML
+world: $M/share/marie/worlds/hall.yaml
+duration: 2
+robots:
+  cart1:
+    controllers:
+      - {plugin: ./hold.so, rate: 10, args: {length: 0.2, tags: [installed]}}
+YAML
+logged "$tmp/plugin-check.out" "$M/bin/marie" check plugin.yaml
+expect "$tmp/plugin-check.out" "robot cart1: rate 10 Hz, latency 0 s"
+logged "$tmp/plugin-run.log" "$M/bin/marie" run plugin.yaml --out "$tmp/plugin" --quiet
+expect "$tmp/plugin/events.csv" "hold: bicycle length=0.2 velocity=0.3"
+expect "$tmp/plugin/events.csv" "tags installed:string"
+if "$M/bin/marie" run plugin.yaml --out "$tmp/plugin-no" --no-plugins >"$tmp/no.out" 2>&1; then
+    fail "marie run --no-plugins ran a plugin"
+fi
+expect "$tmp/no.out" "plugin.yaml:6:9: plugin ./hold.so refused (--no-plugins)"
 
 # A world of its own naming the type marie: found in the data folder...
 cat >"$tmp/work/mine.yaml" <<'YAML'

@@ -23,6 +23,20 @@ foreach(l IN LISTS layers)
   install(TARGETS marie_${l}_static ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 endforeach()
 install(TARGETS marie_all EXPORT marieTargets)
+
+# marie::plugin: what a controller plugin is built with, the public headers
+# and no library: its calls into marie resolve in the program that loads it
+# (sim.h, "controller plugins"), so that the process holds one copy of each
+# layer. add_library(NAME MODULE ...) linked with marie::plugin.
+add_library(marie_plugin INTERFACE)
+set_target_properties(marie_plugin PROPERTIES EXPORT_NAME plugin)
+foreach(l IN LISTS layers)
+  get_target_property(layer_dir marie_${l} SOURCE_DIR)
+  target_include_directories(marie_plugin INTERFACE $<BUILD_INTERFACE:${layer_dir}>)
+endforeach()
+target_include_directories(marie_plugin INTERFACE
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/marie>)
+install(TARGETS marie_plugin EXPORT marieTargets)
 install(EXPORT marieTargets NAMESPACE marie:: DESTINATION ${cmakedir})
 configure_package_config_file(marieConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/marieConfig.cmake
   INSTALL_DESTINATION ${cmakedir})

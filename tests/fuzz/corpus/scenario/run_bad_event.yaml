@@ -1,0 +1,6 @@
+world: run_world.yaml
+duration: 5
+robots:
+  cart:
+    script:
+      - {on: teleport, stop: true}

@@ -1,0 +1,5 @@
+world: run_world.yaml
+duration: 5
+robots:
+  cart:
+    plant: {wheel_size: 0.1}

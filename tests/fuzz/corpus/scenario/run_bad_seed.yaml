@@ -1,0 +1,4 @@
+world: run_world.yaml
+duration: 5
+log: {rate: 50}
+seed: -3
