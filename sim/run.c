@@ -186,6 +186,7 @@ static void progress(const sim_instance *s, double wall, bool final)
 typedef struct run_writers {
     sim_writer *events, *log, *sensors, *frames, *plot;
     sim_out_dir out;
+    sim_out_guard guard;
 } run_writers;
 
 /* Claims the output folder for what this run writes, and writes the first
@@ -211,6 +212,10 @@ static sim_status claim_folder(sim_instance *s, const sim_run_def *def, bool fra
         names[n++] = "video.mp4";
     if (sim_out_claim(&rw->out, def->out_dir, def->force, names, n, frames, err, errlen))
         return SIM_E_INPUT;
+    /* The files written in lines, which the guardian mends should the run be
+       killed; without a guardian a kill can cut their last line. */
+    const char *lines[] = {"events.csv", "log.csv", "sensors.jsonl"};
+    sim_out_guard_watch(&rw->guard, &rw->out, lines, sc->sensors_log ? 3 : 2);
     /* From now on the folder says what it holds: a run that goes no further
        (killed, say) leaves a summary saying it did not complete. */
     if (write_summary(s, def, true, 0, 0.0, err, errlen))
@@ -299,6 +304,7 @@ static void free_writers(run_writers *rw)
     sim_writer_destroy(rw->sensors);
     sim_writer_destroy(rw->frames);
     sim_writer_destroy(rw->plot);
+    sim_out_guard_stop(&rw->guard);
     sim_out_release(&rw->out);
 }
 
@@ -310,14 +316,20 @@ sim_status sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def 
         snprintf(err, errlen, "no output directory");
         return SIM_E_ARG;
     }
+    /* The guardian first, while the process is small: a fork copies its
+       page tables, and later writes of the run to pages it shares with the
+       child would be copies. */
+    run_writers rw = {.out = {.lock = -1}};
+    sim_out_guard_start(&rw.guard);
     sim_def sd = sim_default_def();
     sd.stop = def->stop;
     sd.plugins = !def->no_plugins;
     sim_instance *s = NULL;
     sim_status st = sim_create(w, sc, &sd, &s, err, errlen);
-    if (st)
+    if (st) {
+        sim_out_guard_stop(&rw.guard);
         return st;
-    run_writers rw = {.out = {.lock = -1}};
+    }
     st = attach_writers(s, def, &rw, err, errlen);
     if (st) {
         free_writers(&rw);

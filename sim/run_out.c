@@ -10,8 +10,12 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
 #include <sys/file.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "run_priv.h"
@@ -358,6 +362,171 @@ int sim_out_claim(sim_out_dir *od, const char *dir, bool force, const char *cons
     return 0;
 }
 
+/* --- the guardian ---------------------------------------------------------------- */
+
+/* Most bytes of the one message that hands the guardian its folder: 'W',
+   then the paths of the files to mend, each ended by a NUL. */
+#define GUARD_MSG 16384
+
+/* The end (the index after its newline) of the last line in buf[0, n), or 0. */
+static size_t last_line_end(const char *buf, size_t n)
+{
+    while (n > 0 && buf[n - 1] != '\n')
+        n--;
+    return n;
+}
+
+/* Cuts the file at path back to its last line end (to nothing without one). */
+static void mend(const char *path)
+{
+    int fd = open(path, O_RDWR | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0)
+        return;
+    struct stat st;
+    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+        char block[4096];
+        off_t end = st.st_size, keep = 0;
+        while (end > 0) {
+            off_t at = end > (off_t)sizeof block ? end - (off_t)sizeof block : 0;
+            ssize_t n = pread(fd, block, (size_t)(end - at), at);
+            if (n != end - at) {
+                keep = -1; /* unreadable: left as it is */
+                break;
+            }
+            size_t k = last_line_end(block, (size_t)n);
+            if (k > 0) {
+                keep = at + (off_t)k;
+                break;
+            }
+            end = at;
+        }
+        if (keep >= 0 && keep < st.st_size && ftruncate(fd, keep) != 0)
+            keep = -1;
+    }
+    close(fd);
+}
+
+/*
+ * The guardian's life, in a child of a process that may have threads: only
+ * calls that are safe there (no allocation). It ends when told the run is
+ * over, or, when the run's end of the socket closes without that (the run
+ * was killed), once it has mended the files; the lock it shares goes with it.
+ */
+static void guard(int sock)
+{
+    static char paths[GUARD_MSG], buf[GUARD_MSG];
+    size_t plen = 0;
+    int lock = -1;
+    for (;;) {
+        union {
+            struct cmsghdr h;
+            char space[CMSG_SPACE(sizeof(int))];
+        } ctl;
+        struct iovec iov = {.iov_base = buf, .iov_len = sizeof buf};
+        struct msghdr msg = {.msg_iov = &iov, .msg_iovlen = 1, .msg_control = ctl.space,
+                             .msg_controllen = sizeof ctl.space};
+        ssize_t n = recvmsg(sock, &msg, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n > 0 && buf[0] == 'D')
+            _exit(0);
+        if (n <= 0)
+            break;
+        if (buf[0] == 'W') {
+            for (struct cmsghdr *c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c))
+                if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_RIGHTS)
+                    memcpy(&lock, CMSG_DATA(c), sizeof lock);
+            plen = (size_t)n - 1;
+            memcpy(paths, buf + 1, plen);
+            paths[plen < sizeof paths ? plen : sizeof paths - 1] = '\0';
+        }
+    }
+    for (size_t i = 0; i < plen; i += strlen(paths + i) + 1)
+        mend(paths + i);
+    (void)lock;
+    _exit(0);
+}
+
+void sim_out_guard_start(sim_out_guard *g)
+{
+    g->pid = -1;
+    g->sock = -1;
+    int sv[2];
+    if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv))
+        return;
+    pid_t pid = fork();
+    if (pid == 0) {
+        /* Ctrl-C and the like are the run's to handle: the guardian waits. */
+        struct sigaction ign = {.sa_handler = SIG_IGN};
+        sigemptyset(&ign.sa_mask);
+        static const int sigs[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE};
+        for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; i++)
+            sigaction(sigs[i], &ign, NULL);
+        /* Nothing of the run's but its socket: no pipe or file is held open. */
+        int sock = sv[1] == 3 ? 3 : dup2(sv[1], 3);
+        if (sock != 3)
+            _exit(1);
+        for (int fd = 0; fd < 3; fd++)
+            close(fd);
+        if (syscall(SYS_close_range, 4u, ~0u, 0u) != 0)
+            for (int fd = 4; fd < 1024; fd++)
+                close(fd);
+        guard(3);
+    }
+    close(sv[1]);
+    if (pid < 0) {
+        close(sv[0]);
+        return;
+    }
+    g->pid = pid;
+    g->sock = sv[0];
+}
+
+int sim_out_guard_watch(sim_out_guard *g, const sim_out_dir *od, const char *const *names,
+                        int nnames)
+{
+    if (g->sock < 0 || od->lock < 0)
+        return -1;
+    char buf[GUARD_MSG];
+    size_t len = 0;
+    buf[len++] = 'W';
+    for (int i = 0; i < nnames; i++) {
+        int k = snprintf(buf + len, sizeof buf - len, "%s/%s", od->dir, names[i]);
+        if (k < 0 || (size_t)k + 1 > sizeof buf - len)
+            return -1;
+        len += (size_t)k + 1;
+    }
+    union {
+        struct cmsghdr h;
+        char space[CMSG_SPACE(sizeof(int))];
+    } ctl;
+    memset(&ctl, 0, sizeof ctl);
+    struct iovec iov = {.iov_base = buf, .iov_len = len};
+    struct msghdr msg = {.msg_iov = &iov, .msg_iovlen = 1, .msg_control = ctl.space,
+                         .msg_controllen = sizeof ctl.space};
+    struct cmsghdr *c = CMSG_FIRSTHDR(&msg);
+    c->cmsg_level = SOL_SOCKET;
+    c->cmsg_type = SCM_RIGHTS;
+    c->cmsg_len = CMSG_LEN(sizeof(int));
+    memcpy(CMSG_DATA(c), &od->lock, sizeof od->lock);
+    return sendmsg(g->sock, &msg, MSG_NOSIGNAL) == (ssize_t)len ? 0 : -1;
+}
+
+void sim_out_guard_stop(sim_out_guard *g)
+{
+    if (g->sock >= 0) {
+        /* Should it be gone already, there is nothing to tell it. */
+        ssize_t told = send(g->sock, "D", 1, MSG_NOSIGNAL);
+        (void)told;
+        close(g->sock);
+    }
+    if (g->pid > 0)
+        while (waitpid((pid_t)g->pid, NULL, 0) < 0 && errno == EINTR)
+            ;
+    g->sock = -1;
+    g->pid = -1;
+}
+
 /* --- files in whole lines ------------------------------------------------------ */
 
 int sim_out_file_open(sim_out_file *f, const char *path, size_t limit, char *err,
@@ -427,16 +596,14 @@ static int flush_lines(sim_out_file *f, char *err, size_t errlen)
             f->error = errno;
             /* Of what the disk took of the chunk, the whole lines stay: the
                file ends at its last line end. */
-            while (wrote > 0 && f->buf[wrote - 1] != '\n')
-                wrote--;
-            f->done += (long long)wrote;
+            f->done += (long long)last_line_end(f->buf, wrote);
             if (ftruncate(f->fd, (off_t)f->done) == 0)
                 lseek(f->fd, (off_t)f->done, SEEK_SET);
         } else {
             f->done += (long long)f->len;
         }
-        f->len = 0;
     }
+    f->len = 0;
     if (f->error) {
         failure(f, err, errlen);
         return -1;

@@ -62,6 +62,29 @@ int sim_out_claim(sim_out_dir *od, const char *dir, bool force, const char *cons
 void sim_out_release(sim_out_dir *od);
 
 /*
+ * The guardian of a run: a small process of its own, started before the
+ * run grows (a fork then costs little), that shares the folder's lock once
+ * it is claimed and, should the run be killed (SIGKILL), cuts each file
+ * written in lines back to its last line end before it lets the lock go.
+ * Linux can end a write(2) that a fatal signal interrupts at any page
+ * boundary inside it, in the middle of a line; the guardian is not killed
+ * with the run. A program reading a killed run's files takes the lock
+ * first (flock LOCK_EX on DIR/.marie-lock) to find whole lines.
+ */
+typedef struct sim_out_guard {
+    long pid;                /* -1 when none (it could not start) */
+    int sock;                /* -1 when none */
+} sim_out_guard;
+
+/* Starts the guardian; without one (no fork) the run goes on all the same. */
+void sim_out_guard_start(sim_out_guard *g);
+/* Hands it the claimed folder's lock and the files it is to mend. 0, or -1. */
+int sim_out_guard_watch(sim_out_guard *g, const sim_out_dir *od, const char *const *names,
+                        int nnames);
+/* The run is over: the guardian lets go and ends. Safe without one. */
+void sim_out_guard_stop(sim_out_guard *g);
+
+/*
  * Writes len bytes into path by way of a temporary file beside it renamed
  * over it, so that path is always either the old file or the whole new one
  * (the temporary is removed on failure). 0, or -1 with a message.

@@ -640,7 +640,8 @@ int sim_scenario_load(const char *path, sim_scenario *out, char *err, size_t err
     sim_scenario sc;
     scenario_defaults(&sc);
     if (snprintf(sc.path, sizeof sc.path, "%s", path) >= (int)sizeof sc.path) {
-        snprintf(err, errlen, "%s: path too long", path);
+        snprintf(err, errlen, "%s:1:1: path too long (at most %d characters)", path,
+                 WORLD_PATH_MAX - 1);
         return -1;
     }
     yaml_doc doc;

@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -1243,7 +1244,7 @@ static void test_input_reproducers(void **state)
     char err[8192];
     assert_int_equal(run_marie_within(20, err, sizeof err, "run", AT("bad_s.yaml"), "--dry-run",
                                       NULL), 2);
-    assert_non_null(strstr(err, "bad_w.yaml:1:30: material 'c': 'color'"));
+    assert_non_null(strstr(err, "bad_w.yaml:1:31: material 'c': 'color'"));
     assert_non_null(strstr(err, "(world of the scenario at"));
     assert_non_null(strstr(err, "bad_s.yaml:1:8)"));
     /* 1e300 as a coordinate gave a line without a column. */
@@ -1281,9 +1282,9 @@ static void test_limit_reproducers(void **state)
          "'pose' x must be from -100 to 100, got 1e20"},
         {"chassis: {mass: 1e160}\n", 1, 17, "'mass' must be at least 0.1 and at most 1000, got "
          "1e160"},
-        {"sensors:\n  - {name: s, type: laser, rate: 1e10}\n", 2, 32, "'rate' must be at least "
+        {"sensors:\n  - {name: s, type: laser, rate: 1e10}\n", 2, 34, "'rate' must be at least "
          "0.001 and at most 100000, got 1e10"},
-        {"sensors:\n  - {name: s, type: sonar, rate: 1e-11}\n", 2, 32, "got 1e-11"},
+        {"sensors:\n  - {name: s, type: sonar, rate: 1e-11}\n", 2, 34, "got 1e-11"},
         {"chassis: {mass: 1e-300, rear_wheel_mass: 1e-300}\n", 1, 17, "got 1e-300"},
         {"chassis: {steer_arm_length: 0.2, steer_arm_angle: -80}\n", 1, 10,
          "the steering linkage locks 7.1 deg left of straight"},
@@ -1666,6 +1667,18 @@ static void test_one_run_per_folder(void **state)
 /* The script steps of run_kill.yaml: one every half second up to 20 s. */
 #define KILL_STEPS 41
 
+/* Waits until no run holds dir's lock: a killed run's guardian has mended
+   its files by then (docs/scenario.md). */
+static void wait_unlocked(const char *dir)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/.marie-lock", dir);
+    int fd = open(path, O_RDWR | O_CLOEXEC);
+    assert_true(fd >= 0);
+    assert_int_equal(flock(fd, LOCK_EX), 0);
+    close(fd);
+}
+
 /*
  * SIGKILL at random instants (seeded): every CSV and JSONL file holds whole
  * lines, events.csv every event up to the last row of log.csv, and
@@ -1687,6 +1700,7 @@ static void test_killed_run_leaves_whole_lines(void **state)
         nanosleep(&ts, NULL);
         assert_int_equal(kill(pid, SIGKILL), 0);
         assert_int_equal(wait_exit(pid), 128 + SIGKILL);
+        wait_unlocked(dir);
 
         snprintf(path, sizeof path, "%s/log.csv", dir);
         int rows = check_whole_csv(path);

@@ -100,6 +100,7 @@ static void test_wrong_type(void **state)
     expect_error("world_quoted_number.yaml", 3, 46, "'friction'", "quoted");
     /* Refused, not misread: found by fuzz_world (docs/fuzzing.md). */
     expect_error("world_quote_pairs.yaml", 3, 8, "two escaped quotes", "double quotes");
+    expect_error("world_quoted_cr.yaml", 3, 9, "cannot read this string", "double quotes");
 }
 
 static void test_missing_field(void **state)
@@ -310,6 +311,26 @@ static void test_syntax_positions(void **state)
     expect_bytes_error(dir, "crlf.yaml", BYTES("x: 1\r\ny: @z\r\n"), 2, 4, "'@'");
     /* A directive libfyaml does not know is a warning, and the file empty. */
     expect_bytes_error(dir, "directive.yaml", BYTES("%FOO\n"), 1, 1, "empty");
+    /* What would make libfyaml read far ahead or keep much in memory: a
+       flow collection nested deeper than the tree takes, a line of a flow
+       list with more than 2^18 entries. */
+    char *deep = malloc(200);
+    assert_non_null(deep);
+    for (int i = 0; i < 100; i++)
+        memcpy(deep + 2 * i, "[\n", 2);
+    expect_bytes_error(dir, "deep.yaml", deep, 200, 65, 1, "nesting too deep");
+    free(deep);
+    size_t wide_n = 2 + 2 * (size_t)(1 << 18) + 4;
+    char *wide = malloc(wide_n);
+    assert_non_null(wide);
+    memcpy(wide, "a: [", 4);
+    for (size_t i = 0; i < (size_t)(1 << 18); i++)
+        memcpy(wide + 4 + 2 * i, "0,", 2);
+    wide[wide_n - 2] = ']';
+    wide[wide_n - 1] = '\n';
+    expect_bytes_error(dir, "wide.yaml", wide, wide_n, 1, 4 + 2 * (1 << 18),
+                       "more than 262144 commas and opening brackets on one line");
+    free(wide);
     /* Aliases share their nodes; what they repeat is bounded all the same. */
     char *bomb = malloc(1 << 16);
     assert_non_null(bomb);

@@ -501,7 +501,8 @@ static int read_world(loader *L, const yaml_node *root)
 int world_load(const char *path, world_db *out, char *err, size_t errlen)
 {
     if (strlen(path) >= WORLD_PATH_MAX) {
-        snprintf(err, errlen, "%s: path too long (at most %d characters)", path, WORLD_PATH_MAX - 1);
+        snprintf(err, errlen, "%s:1:1: path too long (at most %d characters)", path,
+                 WORLD_PATH_MAX - 1);
         return -1;
     }
     yaml_doc doc;

@@ -7,6 +7,7 @@
 #include <libfyaml.h>
 #include <limits.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,7 +15,7 @@
 #include "yaml_doc.h"
 #include "yaml_priv.h"
 
-#define YAML_MAX_DEPTH 64 /* nesting deeper than any world file needs */
+#define YAML_MAX_DEPTH YAML_MAX_OPEN_BRACKETS /* deeper than any file needs */
 /* A mapping with more keys than this checks duplicates in a hash set. */
 #define YAML_KEYS_LINEAR 8
 
@@ -41,38 +42,82 @@ static int error_at(yaml_doc *doc, int line, int col, const char *msg)
     return -1;
 }
 
+/*
+ * The document's memory: nodes, texts and arrays carved from large blocks
+ * and freed together (a file can hold millions of nodes: one allocation
+ * each cost more than the parse).
+ */
+#define YAML_BLOCK ((size_t)256 << 10)
+
+typedef struct yaml_block {
+    struct yaml_block *next;
+    size_t used, cap;
+    max_align_t data[];
+} yaml_block;
+
+static void *arena_alloc(yaml_doc *doc, size_t size)
+{
+    const size_t align = sizeof(max_align_t);
+    size = (size + align - 1) / align * align;
+    yaml_block *b = doc->blocks;
+    if (b && b->cap - b->used >= size) {
+        void *p = (unsigned char *)b->data + b->used;
+        b->used += size;
+        return p;
+    }
+    bool big = size > YAML_BLOCK / 4;
+    size_t cap = big ? size : YAML_BLOCK;
+    yaml_block *nb = malloc(sizeof *nb + cap);
+    if (!nb)
+        return NULL;
+    nb->used = size;
+    nb->cap = cap;
+    /* A large piece has a block of its own, behind the one being filled. */
+    if (big && b) {
+        nb->next = b->next;
+        b->next = nb;
+    } else {
+        nb->next = b;
+        doc->blocks = nb;
+    }
+    return nb->data;
+}
+
 static yaml_node *node_new(yaml_doc *doc, yaml_kind kind, const struct fy_mark *m)
 {
-    if (doc->nall == doc->capall) {
-        int cap = doc->capall ? 2 * doc->capall : 64;
-        yaml_node **all = realloc(doc->all, sizeof *all * (size_t)cap);
-        if (!all)
-            return NULL;
-        doc->all = all;
-        doc->capall = cap;
-    }
-    yaml_node *n = calloc(1, sizeof *n);
+    yaml_node *n = arena_alloc(doc, sizeof *n);
     if (!n)
         return NULL;
+    memset(n, 0, sizeof *n);
     n->kind = kind;
     n->size = 1;
     /* libfyaml's marks count from 0; editors and messages count from 1. */
     n->line = m ? m->line + 1 : 0;
     n->col = m ? m->column + 1 : 0;
-    doc->all[doc->nall++] = n;
     return n;
 }
 
-static int node_append(yaml_node *c, yaml_node *key, yaml_node *value)
+/* Room for cap pointers, the n of old copied (what it held stays in the arena). */
+static yaml_node **grow_array(yaml_doc *doc, yaml_node **old, int n, int cap)
+{
+    yaml_node **a = arena_alloc(doc, sizeof *a * (size_t)cap);
+    if (a && n)
+        memcpy(a, old, sizeof *a * (size_t)n);
+    return a;
+}
+
+static int node_append(yaml_doc *doc, yaml_node *c, yaml_node *key, yaml_node *value)
 {
     if (c->n == c->cap) {
-        int cap = c->cap ? 2 * c->cap : 8;
-        yaml_node **item = realloc(c->item, sizeof *item * (size_t)cap);
+        if (c->cap > INT_MAX / 2)
+            return -1;
+        int cap = c->cap ? 2 * c->cap : 4;
+        yaml_node **item = grow_array(doc, c->item, c->n, cap);
         if (!item)
             return -1;
         c->item = item;
         if (c->kind == YAML_MAP) {
-            yaml_node **k = realloc(c->key, sizeof *k * (size_t)cap);
+            yaml_node **k = grow_array(doc, c->key, c->n, cap);
             if (!k)
                 return -1;
             c->key = k;
@@ -146,6 +191,44 @@ static bool quote_pairs_in_a_row(const char *text, size_t len, size_t pos)
     return false;
 }
 
+/*
+ * Whether libfyaml gives a scalar's text whole. libfyaml 0.7 formats some
+ * quoted strings longer than the length it computed for them (single-quoted
+ * ones with carriage returns and tabs, found by fuzz_robot): its
+ * fy_token_get_text() then returns NULL, and leaks the chunk table of its
+ * iterator. The text is walked here first with the public iterator, which
+ * frees what it allocates, and compared with that length.
+ */
+static bool token_formats(struct fy_token *t)
+{
+    size_t want = fy_token_get_text_length(t);
+    struct fy_token_iter *it = want != (size_t)-1 ? fy_token_iter_create(t) : NULL;
+    if (!it)
+        return false;
+    size_t got = 0;
+    int err = 0;
+    const struct fy_iter_chunk *c = NULL;
+    while ((c = fy_token_iter_chunk_next(it, c, &err)) != NULL)
+        got += c->len;
+    fy_token_iter_destroy(it);
+    return !err && got == want;
+}
+
+/* A token's text in the document's memory, NUL-terminated. */
+static char *doc_text(yaml_doc *doc, struct fy_token *t)
+{
+    size_t len = 0;
+    const char *s = t ? fy_token_get_text(t, &len) : NULL;
+    if (!s)
+        len = 0;
+    char *out = arena_alloc(doc, len + 1);
+    if (out) {
+        memcpy(out, s ? s : "", len);
+        out[len] = '\0';
+    }
+    return out;
+}
+
 static char *token_text(struct fy_token *t)
 {
     size_t len = 0;
@@ -213,7 +296,7 @@ static int attach(builder *b, yaml_node *n)
     int d = b->depth - 1;
     yaml_node *parent = b->stack[d];
     if (parent->kind == YAML_SEQ)
-        return node_append(parent, NULL, n) ? yaml_error(doc, n, "out of memory") : 0;
+        return node_append(doc, parent, NULL, n) ? yaml_error(doc, n, "out of memory") : 0;
     if (!b->pending_key[d]) {
         if (n->kind != YAML_SCALAR || !n->text)
             return yaml_error(doc, n, "mapping keys must be plain names, not %s",
@@ -225,7 +308,7 @@ static int attach(builder *b, yaml_node *n)
     }
     yaml_node *key = b->pending_key[d];
     b->pending_key[d] = NULL;
-    return node_append(parent, key, n) ? yaml_error(doc, n, "out of memory") : 0;
+    return node_append(doc, parent, key, n) ? yaml_error(doc, n, "out of memory") : 0;
 }
 
 static int on_event(builder *b, struct fy_event *e)
@@ -251,8 +334,13 @@ static int on_event(builder *b, struct fy_event *e)
             return error_at(doc, m->line + 1, m->column + 1,
                             "two escaped quotes ('') in a row in a single-quoted string: the "
                             "YAML library misreads them; write the string in double quotes");
+        if (!token_formats(e->scalar.value))
+            return error_at(doc, m ? m->line + 1 : 1, m ? m->column + 1 : 1,
+                            "the YAML library cannot read this string (quoted, with line "
+                            "breaks or control characters it misreads); write it in double "
+                            "quotes on one line");
         yaml_node *n = node_new(doc, YAML_SCALAR, m);
-        if (!n || !(n->text = token_text(e->scalar.value)))
+        if (!n || !(n->text = doc_text(doc, e->scalar.value)))
             return yaml_error(doc, NULL, "out of memory");
         n->plain = !e->scalar.tag && fy_token_scalar_style(e->scalar.value) == FYSS_PLAIN;
         /* An implicit empty scalar has no mark: point at its collection. */
@@ -507,15 +595,11 @@ int yaml_load_file(yaml_doc *doc, const char *path, char *err, size_t errlen)
 
 void yaml_doc_free(yaml_doc *doc)
 {
-    for (int i = 0; i < doc->nall; i++) {
-        free(doc->all[i]->text);
-        free(doc->all[i]->item);
-        free(doc->all[i]->key);
-        free(doc->all[i]);
+    for (yaml_block *b = doc->blocks, *next; b; b = next) {
+        next = b->next;
+        free(b);
     }
-    free(doc->all);
-    doc->all = NULL;
-    doc->nall = doc->capall = 0;
+    doc->blocks = NULL;
     doc->root = NULL;
 }
 

@@ -36,14 +36,22 @@ typedef struct yaml_node {
 typedef struct yaml_doc {
     const char *path;   /* file name used in messages */
     yaml_node *root;    /* NULL for an empty document */
-    yaml_node **all;    /* every node, for freeing (aliases share nodes) */
-    int nall, capall;
+    struct yaml_block *blocks; /* the memory of every node and text, freed together */
     char *err;          /* the caller's error buffer */
     size_t errlen;
 } yaml_doc;
 
 /* Default of the input size limit: 16 MiB. */
 #define YAML_MAX_INPUT_DEFAULT ((size_t)16 << 20)
+
+/*
+ * Commas and opening brackets on one line, at most: libfyaml keeps every
+ * token of a line of a flow list until the line ends (some 400 bytes each).
+ */
+#define YAML_MAX_LINE_ITEMS (1L << 18)
+
+/* Brackets '[' and '{' open at once, at most (the tree nests 64 deep). */
+#define YAML_MAX_OPEN_BRACKETS 64
 
 /* Nodes that aliases may repeat in one document, in all. */
 #define YAML_MAX_ALIASED_NODES (1L << 22)

@@ -224,7 +224,13 @@ int yaml_read_fields(yaml_doc *doc, const yaml_node *m, const char *what,
     allowed[nf + nx] = NULL;
     int rc = yaml_check_keys(doc, m, what, allowed);
     free(allowed);
-    for (int i = 0; rc == 0 && i < nf; i++) {
+    /* In the file's order, so that the first error reported is the first in the file. */
+    for (int k = 0; rc == 0 && k < m->n; k++) {
+        int i = 0;
+        while (i < nf && strcmp(f[i].key, m->key[k]->text))
+            i++;
+        if (i == nf)
+            continue; /* one of extra, the caller's to read */
         char *dst = (char *)base + f[i].off;
         if (f[i].type == 'i') {
             int v;

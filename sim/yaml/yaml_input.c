@@ -163,9 +163,29 @@ int yaml_check_text(const char *name, const char *text, size_t len, char *err, s
         return refuse(name, text, len, 0, err, errlen, "the file is UTF-32 text (it starts "
                       "with the byte-order mark 0x00 0x00 0xfe 0xff): save it as UTF-8");
     size_t i = 0;
+    long items = 0; /* ',', '[' and '{' on the line so far */
+    int open = 0;   /* '[' and '{' not closed yet */
     while (i < len) {
         unsigned c = s[i];
         if (c < 0x80) {
+            /* libfyaml looks ahead to the end of an open flow collection: deeper
+               than the tree takes, it would read the rest of the file first. */
+            if ((c == '[' || c == '{') && ++open > YAML_MAX_OPEN_BRACKETS) {
+                snprintf(what, sizeof what, "nesting too deep: more than %d brackets '[' and "
+                         "'{' open at once (those in quoted strings count too)",
+                         YAML_MAX_OPEN_BRACKETS);
+                return refuse(name, text, len, i, err, errlen, what);
+            }
+            if ((c == ']' || c == '}') && open > 0)
+                open--;
+            if (c == '\n' || c == '\r')
+                items = 0;
+            else if ((c == ',' || c == '[' || c == '{') && ++items > YAML_MAX_LINE_ITEMS) {
+                snprintf(what, sizeof what, "more than %ld commas and opening brackets on one "
+                         "line: the YAML library keeps a whole line of a flow list in memory; "
+                         "break the list over several lines", (long)YAML_MAX_LINE_ITEMS);
+                return refuse(name, text, len, i, err, errlen, what);
+            }
             if (c == 0)
                 return refuse(name, text, len, i, err, errlen,
                               "a NUL byte (0x00): the text must be UTF-8 without NUL bytes "

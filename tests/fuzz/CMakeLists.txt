@@ -46,9 +46,11 @@ if(MARIE_SANITIZE)
 endif()
 foreach(t IN LISTS MARIE_FUZZ_TARGETS)
   marie_fuzz_harness(replay_${t} ${t} replay.c)
-  add_test(NAME fuzz_replay_${t}
-           COMMAND replay_${t} --max-seconds ${replay_seconds}
-                   ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
+  set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
+    list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
+  endif()
+  add_test(NAME fuzz_replay_${t} COMMAND replay_${t} --max-seconds ${replay_seconds} ${inputs})
   set_tests_properties(fuzz_replay_${t} PROPERTIES TIMEOUT 300
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")
 endforeach()

@@ -47,6 +47,11 @@ mkdir -p "$work/corpus/$target" "$work/artifacts/$target"
 # recover from it); leaks are looked for after every input that allocated.
 UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export UBSAN_OPTIONS
+# The corpus libFuzzer writes to comes first; the folders of the source
+# tree are read only (a target without regressions has no such folder).
+set -- "$work/corpus/$target" "$src/tests/fuzz/corpus/$target"
+if [ -d "$src/tests/fuzz/regressions/$target" ]; then
+    set -- "$@" "$src/tests/fuzz/regressions/$target"
+fi
 exec "$fuzzer" "$bound" -timeout=1 -rss_limit_mb=2048 \
-    -print_final_stats=1 -dict="$dict" -artifact_prefix="$work/artifacts/$target/" \
-    "$work/corpus/$target" "$src/tests/fuzz/corpus/$target" "$src/tests/fuzz/regressions/$target"
+    -print_final_stats=1 -dict="$dict" -artifact_prefix="$work/artifacts/$target/" "$@"
