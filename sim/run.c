@@ -332,6 +332,14 @@ sim_status sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def 
     }
     st = attach_writers(s, def, &rw, err, errlen);
     if (st) {
+        /* Claimed, the folder is the run's: its summary says what went wrong. */
+        if (rw.out.lock >= 0) {
+            char why[1024];
+            sim_fail(s, st, "%s", err);
+            /* The first failure stays the one reported, whatever this gives. */
+            int rc = write_summary(s, def, false, 0, 0.0, why, sizeof why);
+            (void)rc;
+        }
         free_writers(&rw);
         sim_destroy(s);
         return st;

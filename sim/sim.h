@@ -629,7 +629,8 @@ void sim_snapshot_free(sim_snapshot *snap);
 /* How a run is carried out. */
 typedef struct sim_run_def {
     const char *out_dir;    /* where outputs go (required) */
-    bool force;             /* allow a non-empty out_dir (files are replaced) */
+    bool force;             /* allow a non-empty out_dir: an earlier run's files
+                               are removed first (docs/scenario.md) */
     bool progress;          /* progress bar on stderr */
     bool no_frames;         /* skip frames whatever the scenario says */
     bool no_plugins;        /* refuse a scenario that names controller plugins
