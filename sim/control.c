@@ -91,7 +91,39 @@ sim_status sim_add_controller(sim_instance *s, const sim_controller_def *def, in
     return SIM_OK;
 }
 
-static void free_run(sim_ctl_run *run)
+int sim_ctl_run_copy(sim_ctl_run *dst, const sim_ctl_run *src)
+{
+    int n = src->in.nsensors;
+    if (n > dst->nslots) {
+        sensors_reading *cp = realloc(dst->copies, sizeof *cp * (size_t)n);
+        if (!cp)
+            return -1;
+        memset(cp + dst->nslots, 0, sizeof *cp * (size_t)(n - dst->nslots));
+        dst->copies = cp;
+        const sensors_reading **rd = realloc(dst->readings, sizeof *rd * (size_t)n);
+        if (!rd)
+            return -1;
+        dst->readings = rd;
+        dst->nslots = n;
+    }
+    dst->at = src->at;
+    dst->in = src->in;
+    memcpy(dst->events, src->events, sizeof dst->events);
+    dst->in.events = dst->events;
+    for (int k = 0; k < n; k++) {
+        if (!src->in.readings[k]) {
+            dst->readings[k] = NULL;
+            continue;
+        }
+        if (sensors_reading_copy(&dst->copies[k], src->in.readings[k]))
+            return -1;
+        dst->readings[k] = &dst->copies[k];
+    }
+    dst->in.readings = dst->readings;
+    return 0;
+}
+
+void sim_ctl_run_free(sim_ctl_run *run)
 {
     for (int k = 0; k < run->nslots; k++)
         sensors_reading_free(&run->copies[k]);
@@ -106,7 +138,7 @@ static void free_ctl(sim_ctl *c)
     if (c->live && c->def.fini)
         c->def.fini(c->def.ctx);
     for (int i = 0; i < c->cap; i++)
-        free_run(&c->ring[i]);
+        sim_ctl_run_free(&c->ring[i]);
     free(c->ring);
     c->ring = NULL;
     c->cap = c->count = 0;

@@ -62,6 +62,17 @@ void sim_fail(sim_instance *s, sim_status st, const char *fmt, ...)
     va_end(ap);
 }
 
+void sim_say(char *err, size_t errlen, const char *fmt, ...)
+{
+    if (!err || !errlen)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+}
+
+/* A message for the caller and the status that goes with it. */
 static sim_status failv(char *err, size_t errlen, sim_status st, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 static sim_status failv(char *err, size_t errlen, sim_status st, const char *fmt, ...)

@@ -117,6 +117,11 @@ struct sim_instance {
 
 /* --- control.c ---------------------------------------------------------------- */
 
+/* Deep copy of a held run's inputs into dst (zeroed, or a run whose copies
+   it reuses); -1 when out of memory. Frees what a run owns. */
+int sim_ctl_run_copy(sim_ctl_run *dst, const sim_ctl_run *src);
+void sim_ctl_run_free(sim_ctl_run *run);
+
 /* The earliest instant a controller ticks or runs (INT64_MAX if none). */
 int64_t sim_controllers_due(const sim_instance *s);
 /* Ticks and runs every controller due at s->t. */
@@ -152,6 +157,9 @@ sim_status sim_plugins_load(sim_instance *s, char *err, size_t errlen);
 void sim_plugins_unload(sim_instance *s);
 
 /* --- sim.c -------------------------------------------------------------------- */
+
+/* Writes a message into the caller's buffer, if it gave one. */
+void sim_say(char *err, size_t errlen, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
 /* Logs the cart's queued events and passes them on (script, controllers). */
 void sim_drain_events(sim_instance *s, sim_robot_rt *r);

@@ -7,25 +7,11 @@
  * A restore first builds everything it will put back, so that a refusal
  * (another world, other controllers) leaves the instance as it was.
  */
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "sim_priv.h"
-
-/* A message into the caller's buffer, if it gave one. */
-static void say(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static void say(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (!err || !errlen)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
 
 typedef struct saved_ctl {
     bool live;
@@ -59,48 +45,6 @@ struct sim_snapshot {
     saved_ctl *ctl;
 };
 
-/* Deep copy of a run's inputs into dst (zeroed or a previous copy). */
-static int copy_run(sim_ctl_run *dst, const sim_ctl_run *src)
-{
-    int n = src->in.nsensors;
-    if (n > dst->nslots) {
-        sensors_reading *cp = realloc(dst->copies, sizeof *cp * (size_t)n);
-        if (!cp)
-            return -1;
-        memset(cp + dst->nslots, 0, sizeof *cp * (size_t)(n - dst->nslots));
-        dst->copies = cp;
-        const sensors_reading **rd = realloc(dst->readings, sizeof *rd * (size_t)n);
-        if (!rd)
-            return -1;
-        dst->readings = rd;
-        dst->nslots = n;
-    }
-    dst->at = src->at;
-    dst->in = src->in;
-    memcpy(dst->events, src->events, sizeof dst->events);
-    dst->in.events = dst->events;
-    for (int k = 0; k < n; k++) {
-        if (!src->in.readings[k]) {
-            dst->readings[k] = NULL;
-            continue;
-        }
-        if (sensors_reading_copy(&dst->copies[k], src->in.readings[k]))
-            return -1;
-        dst->readings[k] = &dst->copies[k];
-    }
-    dst->in.readings = dst->readings;
-    return 0;
-}
-
-static void free_run(sim_ctl_run *run)
-{
-    for (int k = 0; k < run->nslots; k++)
-        sensors_reading_free(&run->copies[k]);
-    free(run->copies);
-    free(run->readings);
-    memset(run, 0, sizeof *run);
-}
-
 void sim_snapshot_free(sim_snapshot *snap)
 {
     if (!snap)
@@ -117,7 +61,7 @@ void sim_snapshot_free(sim_snapshot *snap)
     sensors_snapshot_free(snap->sensors);
     for (int i = 0; snap->ctl && i < snap->nctl; i++) {
         for (int k = 0; k < snap->ctl[i].count; k++)
-            free_run(&snap->ctl[i].runs[k]);
+            sim_ctl_run_free(&snap->ctl[i].runs[k]);
         free(snap->ctl[i].runs);
     }
     free(snap->ctl);
@@ -131,12 +75,12 @@ void sim_snapshot_free(sim_snapshot *snap)
 sim_status sim_save(const sim_instance *s, sim_snapshot **out, char *err, size_t errlen)
 {
     if (!s || !out) {
-        say(err, errlen, "sim_save: no instance or no place for the snapshot");
+        sim_say(err, errlen, "sim_save: no instance or no place for the snapshot");
         return SIM_E_ARG;
     }
     *out = NULL;
     if (s->status) {
-        say(err, errlen, "sim_save: the instance has failed: %s", s->error);
+        sim_say(err, errlen, "sim_save: the instance has failed: %s", s->error);
         return SIM_E_STATE;
     }
     sim_snapshot *snap = calloc(1, sizeof *snap);
@@ -192,7 +136,7 @@ sim_status sim_save(const sim_instance *s, sim_snapshot **out, char *err, size_t
                 goto nomem;
             for (int k = 0; k < c->count; k++) {
                 d->count = k + 1;
-                if (copy_run(&d->runs[k], &c->ring[(c->head + k) % c->cap]))
+                if (sim_ctl_run_copy(&d->runs[k], &c->ring[(c->head + k) % c->cap]))
                     goto nomem;
             }
         }
@@ -201,14 +145,14 @@ sim_status sim_save(const sim_instance *s, sim_snapshot **out, char *err, size_t
     return SIM_OK;
 nomem:
     sim_snapshot_free(snap);
-    say(err, errlen, "sim_save: out of memory");
+    sim_say(err, errlen, "sim_save: out of memory");
     return SIM_E_NOMEM;
 }
 
 sim_status sim_restore(sim_instance *s, const sim_snapshot *snap, char *err, size_t errlen)
 {
     if (!s || !snap) {
-        say(err, errlen, "sim_restore: no instance or no snapshot");
+        sim_say(err, errlen, "sim_restore: no instance or no snapshot");
         return SIM_E_ARG;
     }
     /* The same world, or another copy of the same file (the plant and the
@@ -217,18 +161,18 @@ sim_status sim_restore(sim_instance *s, const sim_snapshot *snap, char *err, siz
     if (!same && snap->nrobots == s->nrobots && !strcmp(snap->w_path, s->w->path))
         same = true;
     if (!same || snap->nrobots != s->nrobots) {
-        say(err, errlen, "sim_restore: the snapshot is of another world");
+        sim_say(err, errlen, "sim_restore: the snapshot is of another world");
         return SIM_E_ARG;
     }
     if (snap->nctl != s->nctl) {
-        say(err, errlen,
+        sim_say(err, errlen,
                  "sim_restore: the snapshot has %d controllers, the instance %d: add the same "
                  "controllers in the same order first", snap->nctl, s->nctl);
         return SIM_E_ARG;
     }
     for (int i = 0; i < s->nctl; i++)
         if (snap->ctl[i].live != s->ctl[i].live || snap->ctl[i].count > s->ctl[i].cap) {
-            say(err, errlen, "sim_restore: controller %d ('%s') differs from the saved one",
+            sim_say(err, errlen, "sim_restore: controller %d ('%s') differs from the saved one",
                      i, s->ctl[i].name);
             return SIM_E_ARG;
         }
@@ -237,13 +181,13 @@ sim_status sim_restore(sim_instance *s, const sim_snapshot *snap, char *err, siz
     char msg[512];
     if (sensors_restore(s->sensors, snap->sensors, msg, sizeof msg) ||
         plant_restore(s->plant, snap->plant, msg, sizeof msg)) {
-        say(err, errlen, "sim_restore: %s", msg);
+        sim_say(err, errlen, "sim_restore: %s", msg);
         return SIM_E_ARG;
     }
     for (int i = 0; i < s->nrobots; i++)
         if (pmc_sim_restore(s->robots[i].pmc, snap->pmc[i], msg, sizeof msg) ||
             vcart_restore(s->robots[i].vc, snap->vc[i], msg, sizeof msg)) {
-            say(err, errlen, "sim_restore: robot %s: %s", s->w->robots[i].name, msg);
+            sim_say(err, errlen, "sim_restore: robot %s: %s", s->w->robots[i].name, msg);
             sim_fail(s, SIM_E_RUNTIME, "%s", err);
             return SIM_E_RUNTIME;
         }
@@ -272,9 +216,9 @@ sim_status sim_restore(sim_instance *s, const sim_snapshot *snap, char *err, siz
         c->head = 0;
         c->count = 0;
         for (int k = 0; k < d->count; k++) {
-            if (copy_run(&c->ring[k], &d->runs[k])) {
+            if (sim_ctl_run_copy(&c->ring[k], &d->runs[k])) {
                 sim_fail(s, SIM_E_NOMEM, "sim_restore: out of memory");
-                say(err, errlen, "sim_restore: out of memory");
+                sim_say(err, errlen, "sim_restore: out of memory");
                 return SIM_E_NOMEM;
             }
             c->count++;

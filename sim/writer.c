@@ -4,25 +4,11 @@
  * event as they come, closed by their owner.
  */
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "sim_priv.h"
-
-/* A message into the caller's buffer, if it gave one. */
-static void say(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-static void say(char *err, size_t errlen, const char *fmt, ...)
-{
-    if (!err || !errlen)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
 
 sim_writer *sim_writer_create(const sim_writer_def *def)
 {
@@ -43,18 +29,18 @@ sim_writer *sim_writer_create(const sim_writer_def *def)
 sim_status sim_attach_writer(sim_instance *s, sim_writer *wr, char *err, size_t errlen)
 {
     if (!s || !wr) {
-        say(err, errlen, "no instance or no writer");
+        sim_say(err, errlen, "no instance or no writer");
         return SIM_E_ARG;
     }
     if (wr->owner) {
-        say(err, errlen, "writer '%s' is attached already", wr->name);
+        sim_say(err, errlen, "writer '%s' is attached already", wr->name);
         return SIM_E_STATE;
     }
     if (s->nwriters == s->capwriters) {
         int cap = s->capwriters ? 2 * s->capwriters : 8;
         sim_writer **w = realloc(s->writers, sizeof *w * (size_t)cap);
         if (!w) {
-            say(err, errlen, "out of memory");
+            sim_say(err, errlen, "out of memory");
             return SIM_E_NOMEM;
         }
         s->writers = w;
@@ -102,7 +88,7 @@ sim_status sim_writer_close(sim_writer *wr, char *err, size_t errlen)
     wr->def.on_close = NULL;
     char msg[1024] = "";
     if (close && close(wr->def.ctx, s, msg, sizeof msg)) {
-        say(err, errlen, "%s", msg[0] ? msg : wr->name);
+        sim_say(err, errlen, "%s", msg[0] ? msg : wr->name);
         return SIM_E_RUNTIME;
     }
     return SIM_OK;
