@@ -24,8 +24,7 @@ sim_controller_def sim_controller_default_def(void)
 
 static sim_status refuse(char *err, size_t errlen, const char *name, const char *what)
 {
-    if (err && errlen)
-        snprintf(err, errlen, "controller '%s': %s", name, what);
+    sim_say(err, errlen, "controller '%s': %s", name, what);
     return SIM_E_ARG;
 }
 

@@ -62,13 +62,17 @@ void sim_fail(sim_instance *s, sim_status st, const char *fmt, ...)
     va_end(ap);
 }
 
+static void vsay(char *err, size_t errlen, const char *fmt, va_list ap)
+{
+    if (err && errlen)
+        vsnprintf(err, errlen, fmt, ap);
+}
+
 void sim_say(char *err, size_t errlen, const char *fmt, ...)
 {
-    if (!err || !errlen)
-        return;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
+    vsay(err, errlen, fmt, ap);
     va_end(ap);
 }
 
@@ -77,12 +81,10 @@ static sim_status failv(char *err, size_t errlen, sim_status st, const char *fmt
     __attribute__((format(printf, 4, 5)));
 static sim_status failv(char *err, size_t errlen, sim_status st, const char *fmt, ...)
 {
-    if (err && errlen) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
+    va_list ap;
+    va_start(ap, fmt);
+    vsay(err, errlen, fmt, ap);
+    va_end(ap);
     return st;
 }
 

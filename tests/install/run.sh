@@ -133,10 +133,10 @@ check_consumer "$tmp/static.out"
 expect "$tmp/static.out" "no data folder: $tmp/../share/marie/worlds is not a folder"
 
 M=$tmp/moved
-step "relocated to $M, run from $tmp/work, MARIE_PATH unset"
+step "relocated to $M, run from $tmp/elsewhere, MARIE_PATH unset"
 mv "$P" "$M"
-mkdir "$tmp/work"
-cd "$tmp/work"
+mkdir "$tmp/elsewhere"
+cd "$tmp/elsewhere"
 logged "$tmp/run.log" "$M/bin/marie" run "$M/share/marie/worlds/demo.yaml" --out "$tmp/demo" --force
 [ -s "$tmp/demo/summary.json" ] || fail "marie run wrote no summary.json"
 
@@ -145,12 +145,12 @@ logged "$tmp/run.log" "$M/bin/marie" run "$M/share/marie/worlds/demo.yaml" --out
 step "a controller plugin built with pkg-config --cflags, loaded by the moved marie"
 # shellcheck disable=SC2046
 logged "$tmp/plugin.log" "$cc" -std=c17 -Wall -Wextra $flags -shared -fPIC \
-    -o "$tmp/work/hold.so" "$src/tests/plugins/hold.c" \
+    -o "$tmp/elsewhere/hold.so" "$src/tests/plugins/hold.c" \
     $(PKG_CONFIG_PATH=$M${libdir#"$P"}/pkgconfig "$pkgconfig" --cflags marie)
-if readelf -d "$tmp/work/hold.so" | grep -q 'NEEDED.*libmarie_'; then
+if readelf -d "$tmp/elsewhere/hold.so" | grep -q 'NEEDED.*libmarie_'; then
     fail "the plugin needs a shared libmarie: the process would hold two copies"
 fi
-cat >"$tmp/work/plugin.yaml" <<YAML
+cat >"$tmp/elsewhere/plugin.yaml" <<YAML
 world: $M/share/marie/worlds/hall.yaml
 duration: 2
 robots:
@@ -169,7 +169,7 @@ fi
 expect "$tmp/no.out" "plugin.yaml:6:9: plugin ./hold.so refused (--no-plugins)"
 
 # A world of its own naming the type marie: found in the data folder...
-cat >"$tmp/work/mine.yaml" <<'YAML'
+cat >"$tmp/elsewhere/mine.yaml" <<'YAML'
 materials:
   stone: {color: [0.5, 0.5, 0.5]}
 floor: {extent: [[-5, -5], [5, 5]], material: stone}
