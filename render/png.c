@@ -1,19 +1,22 @@
 /*
- * png.c - PNG encoding (tuned for rendered frames) and decoding, with libpng.
+ * png.c - PNG encoding (frames through libdeflate, or libpng with zlib) and
+ * decoding, with libpng.
  *
  * libpng reports errors by longjmp: every function here sets its jump point
  * before the first libpng call and frees everything on the way out.
  */
 #include <errno.h>
+#include <pthread.h>
 #include <setjmp.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include <libdeflate.h>
 #include <png.h>
 #include <zlib.h>
 
-#include "deflate_priv.h"
 #include "render.h"
 
 render_png_def render_png_default_def(void)
@@ -134,57 +137,174 @@ static void put_be32(unsigned char *p, uint32_t v)
     p[3] = (unsigned char)v;
 }
 
-/* Ends the chunk whose type starts at b->data + at: its length before, its CRC after. */
-static void end_chunk(render_bytes *b, size_t at)
+/* Ends the chunk whose type starts at p + at and whose data is n bytes: its
+   length before, its CRC after. Returns the offset past the CRC. */
+static size_t end_chunk(unsigned char *p, size_t at, size_t n)
 {
-    size_t n = b->size - at - 4;
-    put_be32(b->data + at - 4, (uint32_t)n);
-    put_be32(b->data + b->size, (uint32_t)crc32(0L, b->data + at, (uInt)(n + 4)));
-    b->size += 4;
+    put_be32(p + at - 4, (uint32_t)n);
+    put_be32(p + at + 4 + n, libdeflate_crc32(0, p + at, n + 4));
+    return at + 4 + n + 4;
 }
 
-/* Starts a chunk of the given type (room for its head and its CRC reserved). */
-static size_t begin_chunk(render_bytes *b, const char *type)
+/* Starts a chunk of the given type at offset o. Returns the type's offset. */
+static size_t begin_chunk(unsigned char *p, size_t o, const char *type)
 {
-    memcpy(b->data + b->size + 4, type, 4);
-    b->size += 8;
-    return b->size - 4;
+    memcpy(p + o + 4, type, 4);
+    return o + 4;
 }
 
 /*
- * The PNG of the frame encoder: signature, IHDR, one IDAT with the stream
- * of deflate.c, IEND. No other chunk, so the same pixels give the same bytes.
+ * What a frame's encoding needs besides the image: libdeflate's compressor
+ * and the scanline and output buffers. Fresh ones cost more than the
+ * compression itself (the kernel zeroes every page on first touch), so they
+ * are kept between frames in a small pool shared by the threads that write
+ * frames, and freed when the program ends.
+ */
+typedef struct frame_buffers {
+    struct libdeflate_compressor *c;
+    unsigned char *raw, *out;
+    size_t raw_cap, out_cap;
+    struct frame_buffers *next;
+} frame_buffers;
+
+enum { POOL_MAX = 4, FRAME_LEVEL = 1 };
+static pthread_mutex_t pool_lock = PTHREAD_MUTEX_INITIALIZER;
+static frame_buffers *pool;
+static int pool_n;
+
+static void buffers_free(frame_buffers *fb)
+{
+    if (!fb)
+        return;
+    libdeflate_free_compressor(fb->c);
+    free(fb->raw);
+    free(fb->out);
+    free(fb);
+}
+
+static frame_buffers *buffers_take(void)
+{
+    pthread_mutex_lock(&pool_lock);
+    frame_buffers *fb = pool;
+    if (fb) {
+        pool = fb->next;
+        pool_n--;
+    }
+    pthread_mutex_unlock(&pool_lock);
+    if (fb)
+        return fb;
+    if (!(fb = calloc(1, sizeof *fb)) || !(fb->c = libdeflate_alloc_compressor(FRAME_LEVEL))) {
+        free(fb);
+        return NULL;
+    }
+    return fb;
+}
+
+static void buffers_give(frame_buffers *fb)
+{
+    pthread_mutex_lock(&pool_lock);
+    if (pool_n < POOL_MAX) {
+        fb->next = pool;
+        pool = fb;
+        pool_n++;
+        fb = NULL;
+    }
+    pthread_mutex_unlock(&pool_lock);
+    buffers_free(fb);
+}
+
+__attribute__((destructor)) static void pool_free(void)
+{
+    while (pool) {
+        frame_buffers *fb = pool;
+        pool = fb->next;
+        buffers_free(fb);
+    }
+    pool_n = 0;
+}
+
+/* Makes *buf hold n bytes at least. 0, or -1 when out of memory. */
+static int reserve(unsigned char **buf, size_t *cap, size_t n)
+{
+    if (*cap >= n)
+        return 0;
+    unsigned char *b = realloc(*buf, n);
+    if (!b)
+        return -1;
+    *buf = b;
+    *cap = n;
+    return 0;
+}
+
+/*
+ * The scanlines of a frame as PNG stores them: every row is filter type 0
+ * (none) then its R, G, B (and A) bytes. Rendered frames are mostly flat
+ * colour, which the compressor finds as matches one pixel to the left or one
+ * row above whatever the filter; none is the fastest (docs/render.md).
+ */
+static void scanlines(const render_image *im, bool alpha, unsigned char *buf)
+{
+    size_t bpp = alpha ? 4 : 3, row = 1 + bpp * (size_t)im->width;
+    for (int y = 0; y < im->height; y++) {
+        const uint32_t *px = (const uint32_t *)((const unsigned char *)im->px +
+                                                (size_t)y * (size_t)im->stride);
+        unsigned char *o = buf + (size_t)y * row;
+        *o++ = 0;
+        for (int x = 0; x < im->width; x++) {
+            uint32_t c = px[x];
+            o[0] = (unsigned char)(c >> 16);
+            o[1] = (unsigned char)(c >> 8);
+            o[2] = (unsigned char)c;
+            if (alpha)
+                o[3] = (unsigned char)(c >> 24);
+            o += bpp;
+        }
+    }
+}
+
+/*
+ * The PNG of the frame encoder: signature, IHDR, one IDAT with the zlib
+ * stream of libdeflate at level 1, IEND. No other chunk, so the same pixels
+ * give the same bytes (with the same libdeflate).
  */
 static int encode_frame(const render_image *im, bool alpha, unsigned char **data, size_t *size,
                         char *err, size_t errlen)
 {
     static const unsigned char signature[8] = {137, 'P', 'N', 'G', '\r', '\n', 26, '\n'};
-    render_bytes b = {0};
-    if (render_bytes_reserve(&b, 64))
+    size_t nraw = (1 + (alpha ? 4u : 3u) * (size_t)im->width) * (size_t)im->height;
+    frame_buffers *fb = buffers_take();
+    if (!fb || reserve(&fb->raw, &fb->raw_cap, nraw))
         goto oom;
-    memcpy(b.data, signature, 8);
-    b.size = 8;
-    size_t at = begin_chunk(&b, "IHDR");
-    put_be32(b.data + b.size, (uint32_t)im->width);
-    put_be32(b.data + b.size + 4, (uint32_t)im->height);
+    size_t bound = libdeflate_zlib_compress_bound(fb->c, nraw);
+    /* signature, IHDR (12 + 13), IDAT head and CRC (12), IEND (12) */
+    if (reserve(&fb->out, &fb->out_cap, 8 + 25 + 12 + bound + 12))
+        goto oom;
+    scanlines(im, alpha, fb->raw);
+    unsigned char *p = fb->out;
+    memcpy(p, signature, 8);
+    size_t at = begin_chunk(p, 8, "IHDR");
+    put_be32(p + at + 4, (uint32_t)im->width);
+    put_be32(p + at + 8, (uint32_t)im->height);
     /* 8 bits per sample, RGB (2) or RGBA (6), deflate, adaptive filtering method, no interlace. */
     const unsigned char ihdr_tail[5] = {8, alpha ? 6 : 2, 0, 0, 0};
-    memcpy(b.data + b.size + 8, ihdr_tail, 5);
-    b.size += 13;
-    end_chunk(&b, at);
-    if (render_bytes_reserve(&b, 8))
+    memcpy(p + at + 12, ihdr_tail, 5);
+    size_t o = end_chunk(p, at, 13);
+    at = begin_chunk(p, o, "IDAT");
+    size_t z = libdeflate_zlib_compress(fb->c, fb->raw, nraw, p + at + 4, bound);
+    if (!z)
         goto oom;
-    at = begin_chunk(&b, "IDAT");
-    if (render_deflate_rows(im, alpha, &b) || render_bytes_reserve(&b, 4 + 12))
+    o = end_chunk(p, at, z);
+    at = begin_chunk(p, o, "IEND");
+    o = end_chunk(p, at, 0);
+    if (!(*data = malloc(o)))
         goto oom;
-    end_chunk(&b, at);
-    at = begin_chunk(&b, "IEND");
-    end_chunk(&b, at);
-    *data = b.data;
-    *size = b.size;
+    memcpy(*data, p, o);
+    *size = o;
+    buffers_give(fb);
     return 0;
 oom:
-    free(b.data);
+    if (fb)
+        buffers_give(fb);
     snprintf(err, errlen, "PNG encoder: out of memory for a %dx%d image", im->width, im->height);
     return -1;
 }

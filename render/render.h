@@ -62,8 +62,8 @@ typedef enum render_png_strategy {
 
 /* Who compresses the pixels. */
 typedef enum render_png_encoder {
-    RENDER_PNG_ENCODER_FRAMES = 0, /* marie's own deflate for rendered frames: no filter,
-                                      matches at the pixels left and above (docs/render.md) */
+    RENDER_PNG_ENCODER_FRAMES = 0, /* frames: unfiltered rows through libdeflate at
+                                      level 1 (docs/render.md) */
     RENDER_PNG_ENCODER_LIBPNG      /* libpng and zlib with filter, level and strategy */
 } render_png_encoder;
 

@@ -664,7 +664,7 @@ static void assert_round_trip(const render_image *im, const render_png_def *d, c
 }
 
 /*
- * The frame encoder (deflate.c) on what exercises it: flat colour (long
+ * The frame encoder (libdeflate) on what exercises it: flat colour (long
  * matches), noise (stored blocks), a smooth pattern, tiny and odd sizes,
  * rows longer than deflate's window (no matches above), RGB and RGBA.
  */
@@ -721,7 +721,11 @@ static void test_png_frame_encoder(void **state)
     }
 }
 
-/* On a rendered frame the frame encoder stays within 1.5x of libpng's default size. */
+/*
+ * On a rendered frame the frame encoder stays within 1.25x of libpng's default
+ * size (this fixture's views measured 0.88 .. 1.20; the bench's hall frames
+ * 0.98: png_size_ratio).
+ */
 static void test_png_frame_size(void **state)
 {
     (void)state;
@@ -737,7 +741,7 @@ static void test_png_frame_size(void **state)
         size_t na, nb;
         assert_int_equal(render_png_encode(&im, &frames, &a, &na, err, sizeof err), 0);
         assert_int_equal(render_png_encode(&im, &plain, &b, &nb, err, sizeof err), 0);
-        if ((double)na > 1.5 * (double)nb)
+        if ((double)na > 1.25 * (double)nb)
             fail_msg("%s view: %zu bytes, libpng's defaults %zu", render_view_name((render_view_kind)k),
                      na, nb);
         free(a);

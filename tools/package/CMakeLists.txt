@@ -64,9 +64,9 @@ foreach(l IN LISTS top_down)
   string(APPEND pc_libs " -lmarie_${l}")
 endforeach()
 # What the archives need besides: the modules of the pkg_check_modules()
-# calls (top level) and zlib (render/), then Embree 3 (no .pc of its own),
+# calls (top level), zlib and libdeflate (render/), then Embree 3 (no .pc of its own),
 # threads, dl and libm.
-set(pc_requires_private "ode libfyaml glu osmesa egl gl libpng cairo cairo-ft jansson zlib")
+set(pc_requires_private "ode libfyaml glu osmesa egl gl libpng cairo cairo-ft jansson zlib libdeflate")
 set(pc_libs_private "-lembree3 -pthread")
 if(CMAKE_DL_LIBS)
   string(APPEND pc_libs_private " -l${CMAKE_DL_LIBS}")
