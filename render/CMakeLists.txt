@@ -5,7 +5,7 @@ find_package(ZLIB REQUIRED)
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 marie_add_library(render
   SOURCES camera.c diff.c draw.c draw_sensors.c font.c gl.c gl_egl.c
-          gl_osmesa.c overlay.c panels.c png.c render.c scene.c sequence.c
+          gl_osmesa.c overlay.c panels.c png.c render.c scene.c sequence.c sheet.c
   HEADERS render.h
   PUBLIC_LAYERS world sensors
   PRIVATE PkgConfig::OSMESA PkgConfig::EGL PkgConfig::GL PkgConfig::GLU PkgConfig::PNG

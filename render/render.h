@@ -152,6 +152,26 @@ typedef struct render_diff_result {
 int render_diff(const render_image *a, const render_image *b, const render_diff_def *d,
                 render_diff_result *res, render_image *diff, char *err, size_t errlen);
 
+/* --- contact sheets --------------------------------------------------------- */
+
+/* One cell of a contact sheet: an image (NULL: none, a hatched cell) and
+   its caption (NULL: none; one line, cut at the cell's width). */
+typedef struct render_sheet_item {
+    const render_image *image;
+    const char *label;
+} render_sheet_item;
+
+/*
+ * Lays n images out in rows of `columns` cells, each image scaled to the
+ * cell's width cell_width (px) keeping its aspect, its caption beneath, on a
+ * dark ground. Cells are as tall as the tallest scaled image. *out is
+ * allocated here (render_image_free). 0, or -1 with a message: n < 1,
+ * columns outside 1..64, cell_width outside 16..4096, or a sheet over
+ * RENDER_PNG_MAX_PIXELS_DEFAULT pixels.
+ */
+int render_sheet(const render_sheet_item *items, int n, int columns, int cell_width,
+                 render_image *out, char *err, size_t errlen);
+
 /* --- the GL backends ------------------------------------------------------- */
 
 typedef enum render_gl {

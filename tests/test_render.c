@@ -15,6 +15,8 @@
 
 #include <cmocka.h>
 
+#include <jansson.h>
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -1163,6 +1165,124 @@ static void test_diff_command(void **state)
     render_image_free(&im);
 }
 
+/* Writes im as DIR/NAME. */
+static void put_png(const char *dir, const char *name, const render_image *im)
+{
+    char path[512], err[512];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    render_png_def pd = render_png_default_def();
+    assert_int_equal(render_png_write(path, im, &pd, err, sizeof err), 0);
+}
+
+/*
+ * `marie diff` over two folders: images matched by name, one changed, one
+ * missing, one extra, one of another size; the text, the JSON and the JUnit
+ * report agree on each; the contact sheet shows the failing ones; --update
+ * makes the reference folder match, after which the same diff passes.
+ */
+static void test_diff_folders(void **state)
+{
+    (void)state;
+    char ga[256], gb[256], sheet[256], xml[256], args[2048], out[16384], err[512];
+    path_in_tmp(ga, sizeof ga, "gold");
+    path_in_tmp(gb, sizeof gb, "new");
+    path_in_tmp(sheet, sizeof sheet, "sheet.png");
+    path_in_tmp(xml, sizeof xml, "report.xml");
+    assert_int_equal(mkdir(ga, 0755), 0);
+    assert_int_equal(mkdir(gb, 0755), 0);
+    render_image im = pattern(40, 30), changed = pattern(40, 30), other = pattern(20, 30);
+    for (int k = 0; k < 40 * 30; k++)
+        im.px[k] |= 0xff000000u, changed.px[k] |= 0xff000000u;
+    for (int k = 0; k < 20 * 30; k++)
+        other.px[k] |= 0xff000000u;
+    /* Three pixels of changed differ: R by 10, 20, 30. */
+    for (int k = 0; k < 3; k++)
+        changed.px[5 * 40 + k] = (changed.px[5 * 40 + k] & 0xff00ffffu) |
+                                 (uint32_t)((((changed.px[5 * 40 + k] >> 16) & 255u) + 10u * (k + 1)) & 255u) << 16;
+    put_png(ga, "000000.png", &im);
+    put_png(gb, "000000.png", &im);
+    put_png(ga, "000001.png", &im);
+    put_png(gb, "000001.png", &changed);
+    put_png(ga, "000002.png", &im);     /* missing in B */
+    put_png(gb, "000003.png", &im);     /* only in B */
+    put_png(ga, "000004.png", &im);
+    put_png(gb, "000004.png", &other);  /* sizes differ */
+    char path[512];
+    snprintf(path, sizeof path, "%s/notes.txt", gb);
+    write_bytes(path, "not an image\n", 13); /* not compared */
+
+    snprintf(args, sizeof args, "'%s' diff '%s' '%s' --out '%s' --junit '%s'", MARIE_EXE, ga, gb,
+             sheet, xml);
+    assert_int_equal(run(args, out, sizeof out), 1);
+    assert_non_null(strstr(out, "000001.png: FAIL 3 of 1200 pixels differ"));
+    assert_non_null(strstr(out, "largest channel difference 30"));
+    assert_non_null(strstr(out, "000002.png: missing in B"));
+    assert_non_null(strstr(out, "000003.png: only in B"));
+    assert_non_null(strstr(out, "000004.png: sizes differ: A is 40x30, B is 20x30"));
+    assert_null(strstr(out, "000000.png:"));
+    assert_null(strstr(out, "notes"));
+    assert_non_null(strstr(out, "5 images: 1 pass, 2 fail, 1 missing in B, 1 only in B, 0 unreadable"));
+    /* The sheet: four failing names, three cells each, in rows of three. */
+    render_image sh;
+    assert_int_equal(render_png_read(sheet, &sh, err, sizeof err), 0);
+    assert_int_equal(sh.width, 3 * (240 + 6) + 6);
+    assert_true(sh.height > 4 * 180);
+    render_image_free(&sh);
+    size_t n;
+    char *x = (char *)read_bytes(xml, &n);
+    x[n] = '\0';
+    assert_non_null(strstr(x, "<testsuites name=\"marie diff\" tests=\"5\" failures=\"4\" errors=\"0\">"));
+    assert_non_null(strstr(x, "name=\"000001.png\">\n      <failure type=\"fail\" message=\"3 of 1200"));
+    assert_non_null(strstr(x, "name=\"000002.png\">\n      <failure type=\"missing\""));
+    assert_non_null(strstr(x, "name=\"000000.png\">\n      <system-out>0 of 1200"));
+    free(x);
+
+    /* JSON, one result per name in name order; outputs that exist are kept. */
+    snprintf(args, sizeof args, "'%s' diff '%s' '%s' --json --junit '%s'", MARIE_EXE,
+             ga, gb, xml);
+    assert_int_equal(run(args, out, sizeof out), 2);
+    json_error_t je;
+    /* stdout first, then the message on stderr */
+    json_t *o = json_loads(out, JSON_DISABLE_EOF_CHECK, &je);
+    assert_non_null(o);
+    assert_false(json_is_true(json_object_get(o, "pass")));
+    assert_int_equal(json_integer_value(json_object_get(o, "failed")), 2);
+    json_t *res = json_object_get(o, "results");
+    assert_int_equal(json_array_size(res), 5);
+    const char *want[] = {"pass", "fail", "missing", "extra", "size"};
+    for (size_t k = 0; k < 5; k++)
+        assert_string_equal(json_string_value(json_object_get(json_array_get(res, k), "status")),
+                            want[k]);
+    assert_int_equal(json_integer_value(json_object_get(json_array_get(res, 1), "differing")), 3);
+    assert_true(json_is_null(json_object_get(json_array_get(res, 0), "psnr_db")));
+    json_decref(o);
+
+    /* --update: B's images over A's where they fail or A lacks one; A's own one stays. */
+    snprintf(args, sizeof args, "'%s' diff '%s' '%s' --update", MARIE_EXE, ga, gb);
+    assert_int_equal(run(args, out, sizeof out), 0);
+    assert_non_null(strstr(out, "updated"));
+    snprintf(args, sizeof args, "'%s' diff '%s' '%s'", MARIE_EXE, ga, gb);
+    assert_int_equal(run(args, out, sizeof out), 1);
+    assert_non_null(strstr(out, "5 images: 4 pass, 0 fail, 1 missing in B, 0 only in B"));
+    snprintf(args, sizeof args, "rm '%s/000002.png' && '%s' diff '%s' '%s'", ga, MARIE_EXE, ga, gb);
+    assert_int_equal(run(args, out, sizeof out), 0);
+    assert_non_null(strstr(out, "4 images: 4 pass"));
+
+    /* A damaged image is an error of its own, and a file against a folder is refused. */
+    snprintf(path, sizeof path, "%s/000000.png", gb);
+    write_bytes(path, "\x89PNG\r\n\x1a\n", 8);
+    snprintf(args, sizeof args, "'%s' diff '%s' '%s'", MARIE_EXE, ga, gb);
+    assert_int_equal(run(args, out, sizeof out), 2);
+    assert_non_null(strstr(out, "000000.png: "));
+    assert_non_null(strstr(out, "1 unreadable"));
+    snprintf(args, sizeof args, "'%s' diff '%s' '%s/000001.png'", MARIE_EXE, ga, ga);
+    assert_int_equal(run(args, out, sizeof out), 2);
+    assert_non_null(strstr(out, "compare two images or two folders"));
+    render_image_free(&im);
+    render_image_free(&changed);
+    render_image_free(&other);
+}
+
 static double now_s(void)
 {
     struct timespec ts;
@@ -1297,6 +1417,7 @@ int main(void)
         cmocka_unit_test(test_sequence),
         cmocka_unit_test(test_sequence_draw),
         cmocka_unit_test(test_diff_command),
+        cmocka_unit_test(test_diff_folders),
         cmocka_unit_test(test_diff_pixel_limit),
         cmocka_unit_test(test_render_command),
     };
