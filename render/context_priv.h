@@ -91,9 +91,11 @@ void render_job_free(render_job *job);
 /* Draws the world, the robots and (if asked) the sensors of a job with GL (draw.c). */
 void render_draw_scene(render_context *rc, const render_job *job);
 
-/* Builds the geometry of the sensor readings of f seen by cam (draw_sensors.c). */
-void render_sensor_geometry(const render_context *rc, const render_frame *f,
-                            const render_camera *cam, render_sensor_geom *g);
+/* Builds the geometry of the sensor readings of f that view v shows, seen by
+   cam (draw_sensors.c). */
+void render_sensor_geometry(const render_context *rc, const render_view *v,
+                            const render_frame *f, const render_camera *cam,
+                            render_sensor_geom *g);
 
 /* Draws that geometry with GL. */
 void render_sensor_draw(const render_glfn *gl, const render_sensor_geom *g, bool ortho);
@@ -114,8 +116,9 @@ int render_overlay_lines(const render_context *rc, const render_view *v, const r
  * the robots' names beside them and a scale bar, with cairo onto out.
  */
 int render_overlay(render_context *rc, const render_text_line *lines, int nlines,
-                   const render_camera *cam, int nrobots, const render_robot_state *robots,
-                   render_image *out, char *err, size_t errlen);
+                   render_corner corner, const render_camera *cam, int nrobots,
+                   const render_robot_state *robots, render_image *out, char *err,
+                   size_t errlen);
 
 /* The sensors view: a panel per sensor of the view's robot (panels.c). */
 int render_panels(render_context *rc, const render_view *v, const render_frame *f,

@@ -265,8 +265,9 @@ static void draw_transponder(layers *L, const world_sensor_def *d, const sensors
     }
 }
 
-void render_sensor_geometry(const render_context *rc, const render_frame *f,
-                            const render_camera *cam, render_sensor_geom *g)
+void render_sensor_geometry(const render_context *rc, const render_view *v,
+                            const render_frame *f, const render_camera *cam,
+                            render_sensor_geom *g)
 {
     const world_db *w = rc->w;
     render_sensor_geom_clear(g);
@@ -283,7 +284,7 @@ void render_sensor_geometry(const render_context *rc, const render_frame *f,
         for (int s = 0; s < n; s++) {
             const sensors_reading *r = sensors_get(f->sensors, i, s);
             const world_sensor_def *d = sensors_def(f->sensors, i, s);
-            if (!r || !d || r->t < 0.0)
+            if (!r || !d || r->t < 0.0 || !render_view_shows_sensor(v, d->name))
                 continue;
             switch (d->kind) {
             case WORLD_SENSOR_LASER: draw_laser(&L, d, r); break;

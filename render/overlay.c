@@ -48,7 +48,9 @@ int render_overlay_lines(const render_context *rc, const render_view *v, const r
     return n;
 }
 
-static void text_box(cairo_t *cr, const text_line *lines, int n, double size)
+/* The lines in a dark box in one corner of a w x h image. */
+static void text_box(cairo_t *cr, const text_line *lines, int n, double size, render_corner corner,
+                     double w, double h)
 {
     double pad = 0.5 * size, lh = 1.3 * size, wmax = 0.0;
     for (int i = 0; i < n; i++) {
@@ -57,11 +59,15 @@ static void text_box(cairo_t *cr, const text_line *lines, int n, double size)
         cairo_text_extents(cr, lines[i].exception, &b);
         wmax = fmax(wmax, a.x_advance + b.x_advance);
     }
+    double bw = wmax + 2.0 * pad, bh = n * lh + pad;
+    bool right = corner == RENDER_CORNER_TOP_RIGHT || corner == RENDER_CORNER_BOTTOM_RIGHT;
+    bool bottom = corner == RENDER_CORNER_BOTTOM_LEFT || corner == RENDER_CORNER_BOTTOM_RIGHT;
+    double x0 = right ? w - 4.0 - bw : 4.0, y0 = bottom ? h - 4.0 - bh : 4.0;
     cairo_set_source_rgba(cr, 0.0, 0.0, 0.0, 0.6);
-    cairo_rectangle(cr, 4.0, 4.0, wmax + 2.0 * pad, n * lh + pad);
+    cairo_rectangle(cr, x0, y0, bw, bh);
     cairo_fill(cr);
     for (int i = 0; i < n; i++) {
-        cairo_move_to(cr, 4.0 + pad, 4.0 + pad + 0.95 * size + i * lh);
+        cairo_move_to(cr, x0 + pad, y0 + pad + 0.95 * size + i * lh);
         cairo_set_source_rgb(cr, 1.0, 1.0, 1.0);
         cairo_show_text(cr, lines[i].main);
         if (lines[i].exception[0]) {
@@ -83,9 +89,10 @@ static void halo_text(cairo_t *cr, double x, double y, const char *s)
     cairo_fill(cr);
 }
 
-/* Robot names beside the robots and a scale bar, in the plan view. */
+/* Robot names beside the robots and a scale bar, in the plan view: bottom
+   left, or bottom right when the overlay is there. */
 static void plan_marks(render_context *rc, int nrobots, const render_robot_state *robots,
-                       const render_camera *cam, cairo_t *cr, double size)
+                       const render_camera *cam, cairo_t *cr, double size, bool bar_right)
 {
     for (int i = 0; i < nrobots; i++) {
         double p[3] = {robots[i].x, robots[i].y, 0.0}, x, y;
@@ -98,7 +105,8 @@ static void plan_marks(render_context *rc, int nrobots, const render_robot_state
     for (size_t i = 0; i < sizeof steps / sizeof steps[0]; i++)
         if (steps[i] * cam->px_per_m <= 0.25 * rc->def.width)
             len = steps[i];
-    double px = len * cam->px_per_m, x0 = 0.5 * size + 4.0, y0 = rc->def.height - 0.8 * size;
+    double px = len * cam->px_per_m, y0 = rc->def.height - 0.8 * size;
+    double x0 = bar_right ? rc->def.width - 0.5 * size - 4.0 - px : 0.5 * size + 4.0;
     cairo_set_source_rgba(cr, 0.0, 0.0, 0.0, 0.8);
     cairo_rectangle(cr, x0 - 1.0, y0 - 4.0, px + 2.0, 6.0);
     cairo_fill(cr);
@@ -111,8 +119,9 @@ static void plan_marks(render_context *rc, int nrobots, const render_robot_state
 }
 
 int render_overlay(render_context *rc, const text_line *lines, int nlines,
-                   const render_camera *cam, int nrobots, const render_robot_state *robots,
-                   render_image *out, char *err, size_t errlen)
+                   render_corner corner, const render_camera *cam, int nrobots,
+                   const render_robot_state *robots, render_image *out, char *err,
+                   size_t errlen)
 {
     cairo_font_face_t *face = render_font(err, errlen);
     if (!face)
@@ -121,8 +130,9 @@ int render_overlay(render_context *rc, const text_line *lines, int nlines,
     cairo_t *cr = cairo_create(surf);
     render_text_setup(cr, face, rc->font_size);
     if (cam && cam->ortho)
-        plan_marks(rc, nrobots, robots, cam, cr, rc->font_size);
-    text_box(cr, lines, nlines, rc->font_size);
+        plan_marks(rc, nrobots, robots, cam, cr, rc->font_size,
+                   corner == RENDER_CORNER_BOTTOM_LEFT);
+    text_box(cr, lines, nlines, rc->font_size, corner, out->width, out->height);
     cairo_status_t st = cairo_status(cr);
     cairo_destroy(cr);
     cairo_surface_flush(surf);

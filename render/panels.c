@@ -252,11 +252,13 @@ static box grid_cell(box area, int n, int k, double gap)
  * Where each panel goes: lasers in a square column on the left, sonars in a
  * grid beside them, detectors (one line each) in a strip along the bottom.
  */
-static void layout(const world_robot_type *t, box area, double fs, double gap, box *cells)
+static void layout(const world_robot_type *t, const bool *shown, box area, double fs, double gap,
+                   box *cells)
 {
     int n[3] = {0, 0, 0};
     for (int i = 0; i < t->nsensors; i++)
-        n[group_of(t->sensors[i].kind)]++;
+        if (shown[i])
+            n[group_of(t->sensors[i].kind)]++;
     double cw = 15.0 * fs, ch = 2.0 * fs;
     int dcols = n[GROUP_DETECTOR] ? (int)fmax(1.0, floor(area.w / cw)) : 1;
     if (dcols > n[GROUP_DETECTOR] && n[GROUP_DETECTOR] > 0)
@@ -272,6 +274,8 @@ static void layout(const world_robot_type *t, box area, double fs, double gap, b
     }
     int k[3] = {0, 0, 0};
     for (int i = 0; i < t->nsensors; i++) {
+        if (!shown[i])
+            continue;
         group g = group_of(t->sensors[i].kind);
         int j = k[g]++;
         if (g == GROUP_LASER) {
@@ -298,7 +302,10 @@ int render_panels(render_context *rc, const render_view *v, const render_frame *
     const world_robot_type *t = &w->types[w->robots[v->robot].type];
     double fs = rc->font_size, W = rc->def.width, H = rc->def.height;
     box *cells = calloc((size_t)(t->nsensors ? t->nsensors : 1), sizeof *cells);
-    if (!cells) {
+    bool *shown = calloc((size_t)(t->nsensors ? t->nsensors : 1), sizeof *shown);
+    if (!cells || !shown) {
+        free(cells);
+        free(shown);
         snprintf(err, errlen, "out of memory for the sensor panels");
         return -1;
     }
@@ -309,14 +316,22 @@ int render_panels(render_context *rc, const render_view *v, const render_frame *
     cairo_paint(cr);
     /* Room at the top for the overlay's two lines. */
     double top = 2.0 * 1.3 * fs + fs + 8.0, gap = 4.0;
-    if (t->nsensors == 0) {
+    /* The view's switch and patterns choose the panels. */
+    int nshown = 0;
+    for (int i = 0; i < t->nsensors; i++)
+        nshown += shown[i] = render_view_shows_sensor(v, t->sensors[i].name);
+    if (nshown == 0) {
         cairo_set_source_rgb(cr, 1.0, 1.0, 1.0);
         char s[128];
-        snprintf(s, sizeof s, "robot %s has no sensors", w->robots[v->robot].name);
+        snprintf(s, sizeof s, t->nsensors ? "no sensor of robot %s is shown"
+                                          : "robot %s has no sensors",
+                 w->robots[v->robot].name);
         label(cr, 2.0 * fs, top + 2.0 * fs, fs, s);
     }
-    layout(t, (box){gap, top, W - gap, H - top}, fs, gap, cells);
+    layout(t, shown, (box){gap, top, W - gap, H - top}, fs, gap, cells);
     for (int i = 0; i < t->nsensors; i++) {
+        if (!shown[i])
+            continue;
         const world_sensor_def *d = &t->sensors[i];
         box b = cells[i];
         bool detector = group_of(d->kind) == GROUP_DETECTOR;
@@ -353,6 +368,7 @@ int render_panels(render_context *rc, const render_view *v, const render_frame *
         cairo_restore(cr);
     }
     free(cells);
+    free(shown);
     cairo_status_t st = cairo_status(cr);
     cairo_destroy(cr);
     cairo_surface_flush(surf);

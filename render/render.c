@@ -1,5 +1,6 @@
 /* render.c - render contexts, views, frames and images. */
 #include <assert.h>
+#include <fnmatch.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -65,6 +66,46 @@ int render_view_parse(const char *s, render_view_kind *out)
     return -1;
 }
 
+static const char *const corner_names[RENDER_CORNERS] = {"top_left", "top_right", "bottom_left",
+                                                         "bottom_right"};
+
+const char *render_corner_name(render_corner c)
+{
+    assert(c >= 0 && c < RENDER_CORNERS);
+    return corner_names[c];
+}
+
+int render_corner_parse(const char *s, render_corner *out)
+{
+    for (int k = 0; k < RENDER_CORNERS; k++)
+        if (!strcmp(s, corner_names[k])) {
+            *out = (render_corner)k;
+            return 0;
+        }
+    return -1;
+}
+
+int render_view_add_sensor_pattern(render_view *v, const char *pattern)
+{
+    size_t n = strlen(pattern);
+    if (v->nsensor_patterns >= RENDER_SENSOR_PATTERNS || n == 0 || n >= WORLD_NAME_MAX)
+        return -1;
+    memcpy(v->sensor_patterns[v->nsensor_patterns++], pattern, n + 1);
+    return 0;
+}
+
+bool render_view_shows_sensor(const render_view *v, const char *name)
+{
+    if (!v->sensors)
+        return false;
+    if (v->nsensor_patterns == 0)
+        return true;
+    for (int i = 0; i < v->nsensor_patterns; i++)
+        if (fnmatch(v->sensor_patterns[i], name, 0) == 0)
+            return true;
+    return false;
+}
+
 render_def render_default_def(void)
 {
     return (render_def){.width = 640, .height = 480, .gl = RENDER_GL_OSMESA, .font_size = 0.0};
@@ -83,6 +124,7 @@ render_view render_default_view(const world_db *w, render_view_kind kind)
         .chase_height = 2.0,
         .chase_ahead = 1.5,
         .overlay = true,
+        .overlay_corner = RENDER_CORNER_TOP_LEFT,
         .sensors = true,
     };
     if (w) {
@@ -171,6 +213,17 @@ int render_check(const render_context *rc, const render_view *v, const render_fr
         snprintf(err, errlen, "unknown view %d", (int)v->kind);
         return -1;
     }
+    if (v->overlay_corner < 0 || v->overlay_corner >= RENDER_CORNERS ||
+        v->nsensor_patterns < 0 || v->nsensor_patterns > RENDER_SENSOR_PATTERNS) {
+        snprintf(err, errlen, "view: overlay corner %d or %d sensor patterns out of range",
+                 (int)v->overlay_corner, v->nsensor_patterns);
+        return -1;
+    }
+    for (int i = 0; i < v->nsensor_patterns; i++)
+        if (!memchr(v->sensor_patterns[i], '\0', WORLD_NAME_MAX) || !v->sensor_patterns[i][0]) {
+            snprintf(err, errlen, "view: sensor pattern %d is empty or not terminated", i);
+            return -1;
+        }
     if (f->nrobots != rc->w->nrobots || (f->nrobots > 0 && !f->robots)) {
         snprintf(err, errlen, "the frame has %d robot states, the world %d robots", f->nrobots,
                  rc->w->nrobots);
@@ -266,7 +319,7 @@ int render_prepare(render_context *rc, const render_view *v, const render_frame 
     render_camera_of(rc, v, f, &job->cam);
     job->sensors = v->sensors && f->sensors;
     if (job->sensors) {
-        render_sensor_geometry(rc, f, &job->cam, &job->geom);
+        render_sensor_geometry(rc, v, f, &job->cam, &job->geom);
         if (job->geom.tris.failed || job->geom.lines.failed || job->geom.marks.failed) {
             snprintf(err, errlen, "out of memory for the sensor geometry");
             return -1;
@@ -286,8 +339,8 @@ int render_job_draw(render_context *rc, const render_job *job, render_image *out
         return -1;
     if (!job->view.overlay)
         return 0;
-    return render_overlay(rc, job->lines, job->nlines, &job->cam, job->nrobots, job->robots, out,
-                          err, errlen);
+    return render_overlay(rc, job->lines, job->nlines, job->view.overlay_corner, &job->cam,
+                          job->nrobots, job->robots, out, err, errlen);
 }
 
 void render_job_free(render_job *job)
@@ -317,7 +370,8 @@ int render_draw_now(render_context *rc, const render_view *v, const render_frame
             return 0;
         render_text_line lines[RENDER_OVERLAY_LINES];
         int n = render_overlay_lines(rc, v, f, lines);
-        return render_overlay(rc, lines, n, NULL, f->nrobots, f->robots, out, err, errlen);
+        return render_overlay(rc, lines, n, v->overlay_corner, NULL, f->nrobots, f->robots, out,
+                              err, errlen);
     }
     render_job job = {0};
     int st = render_prepare(rc, v, f, &job, err, errlen) ||

@@ -256,6 +256,24 @@ const char *render_view_name(render_view_kind k);
 /* Parses a view name. 0, or -1 if unknown. */
 int render_view_parse(const char *s, render_view_kind *out);
 
+/* A corner of the image. */
+typedef enum render_corner {
+    RENDER_CORNER_TOP_LEFT = 0,
+    RENDER_CORNER_TOP_RIGHT,
+    RENDER_CORNER_BOTTOM_LEFT,
+    RENDER_CORNER_BOTTOM_RIGHT,
+    RENDER_CORNERS
+} render_corner;
+
+/* "top_left", "top_right", "bottom_left", "bottom_right". */
+const char *render_corner_name(render_corner c);
+
+/* Parses a corner name. 0, or -1 if unknown. */
+int render_corner_parse(const char *s, render_corner *out);
+
+/* Sensor patterns a view holds at most. */
+#define RENDER_SENSOR_PATTERNS 16
+
 /* The camera and what to draw. */
 typedef struct render_view {
     render_view_kind kind; /* default RENDER_VIEW_TOP */
@@ -270,8 +288,21 @@ typedef struct render_view {
     double chase_height;   /* chase: m eye height above the floor, default 2 */
     double chase_ahead;    /* chase: m ahead of the robot origin the camera looks at, default 1.5 */
     bool overlay;          /* draw the text overlay, default true */
-    bool sensors;          /* draw the sensor readings (top, chase, fixed), default true */
+    render_corner overlay_corner; /* where the overlay goes, default RENDER_CORNER_TOP_LEFT */
+    bool sensors;          /* draw the sensor readings (every view), default true */
+    /* With sensors: only the sensors whose names match one of these shell
+       patterns (fnmatch: `laser`, `sonar*`), of every robot; none (default):
+       every sensor. */
+    int nsensor_patterns;
+    char sensor_patterns[RENDER_SENSOR_PATTERNS][WORLD_NAME_MAX];
 } render_view;
+
+/* Adds a sensor pattern to a view. 0, or -1 when the view holds
+   RENDER_SENSOR_PATTERNS already or the pattern is empty or too long. */
+int render_view_add_sensor_pattern(render_view *v, const char *pattern);
+
+/* True when the view draws sensor `name` (its switch and its patterns). */
+bool render_view_shows_sensor(const render_view *v, const char *name);
 
 /* The defaults of a view; w (may be NULL) places the fixed camera over its floor. */
 render_view render_default_view(const world_db *w, render_view_kind kind);

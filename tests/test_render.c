@@ -1165,6 +1165,106 @@ static void test_diff_command(void **state)
     render_image_free(&im);
 }
 
+/* Pixels that differ between two images of one size, within the box x0..x1, y0..y1. */
+static long differing_in(const render_image *a, const render_image *b, int x0, int y0, int x1,
+                         int y1)
+{
+    long n = 0;
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++)
+            n += render_image_pixel(a, x, y) != render_image_pixel(b, x, y);
+    return n;
+}
+
+/*
+ * What a view draws: the sensor switch and patterns choose the readings
+ * (laser alone, sonars alone, none), in the plan view and in the panels of
+ * the sensors view; the overlay goes in the corner asked for, and nowhere
+ * else, the scale bar moving right when the overlay takes the bottom left.
+ */
+static void test_view_switches(void **state)
+{
+    (void)state;
+    render_context *rc = context(&world, first_backend(), 320, 240);
+    render_frame f = frame();
+    render_view v = render_default_view(&world, RENDER_VIEW_TOP);
+    v.overlay = false;
+    render_image all = draw(rc, &v, &f, 320, 240);
+    render_view none_v = v;
+    none_v.sensors = false;
+    render_image none = draw(rc, &none_v, &f, 320, 240);
+    render_view laser_v = v, sonar_v = v, both_v = v;
+    assert_int_equal(render_view_add_sensor_pattern(&laser_v, "laser"), 0);
+    assert_int_equal(render_view_add_sensor_pattern(&sonar_v, "sonar*"), 0);
+    assert_int_equal(render_view_add_sensor_pattern(&both_v, "*"), 0);
+    assert_true(render_view_shows_sensor(&sonar_v, "sonar_left"));
+    assert_false(render_view_shows_sensor(&sonar_v, "laser"));
+    assert_false(render_view_shows_sensor(&none_v, "laser"));
+    render_image laser = draw(rc, &laser_v, &f, 320, 240);
+    render_image sonar = draw(rc, &sonar_v, &f, 320, 240);
+    render_image both = draw(rc, &both_v, &f, 320, 240);
+    long d_laser = differing_in(&laser, &none, 0, 0, 320, 240);
+    long d_sonar = differing_in(&sonar, &none, 0, 0, 320, 240);
+    assert_true(d_laser > 50);
+    assert_true(d_sonar > 50);
+    assert_true(differing_in(&laser, &sonar, 0, 0, 320, 240) > 50);
+    assert_true(differing_in(&laser, &all, 0, 0, 320, 240) > 0);
+    /* "*" is every sensor: the default's image, pixel for pixel. */
+    assert_int_equal(differing_in(&both, &all, 0, 0, 320, 240), 0);
+    /* A pattern table that is full refuses one more. */
+    for (int i = 1; i < RENDER_SENSOR_PATTERNS; i++)
+        assert_int_equal(render_view_add_sensor_pattern(&both_v, "x"), 0);
+    assert_int_equal(render_view_add_sensor_pattern(&both_v, "x"), -1);
+    assert_int_equal(render_view_add_sensor_pattern(&laser_v, ""), -1);
+
+    /* The overlay in each corner of the fixed view (no names or scale bar
+       there): the other corners are untouched. */
+    render_view cv = render_default_view(&world, RENDER_VIEW_FIXED);
+    cv.sensors = false;
+    cv.overlay = false;
+    render_image plain = draw(rc, &cv, &f, 320, 240);
+    cv.overlay = true;
+    int hw = 160, hh = 120;
+    for (int c = 0; c < RENDER_CORNERS; c++) {
+        cv.overlay_corner = (render_corner)c;
+        render_image im = draw(rc, &cv, &f, 320, 240);
+        int right = c == RENDER_CORNER_TOP_RIGHT || c == RENDER_CORNER_BOTTOM_RIGHT;
+        int bottom = c == RENDER_CORNER_BOTTOM_LEFT || c == RENDER_CORNER_BOTTOM_RIGHT;
+        /* The text box starts at its corner, 4 px in. */
+        int x = right ? 320 - 10 : 10, y = bottom ? 240 - 10 : 10;
+        assert_true(render_image_pixel(&im, x, y) != render_image_pixel(&plain, x, y));
+        /* The quadrant across the image from the overlay is the plain image's. */
+        int qx = right ? 0 : hw, qy = bottom ? 0 : hh;
+        assert_int_equal(differing_in(&im, &plain, qx, qy, qx + hw, qy + hh), 0);
+        assert_true(differing_in(&im, &plain, right ? hw : 0, bottom ? hh : 0,
+                                 (right ? hw : 0) + hw, (bottom ? hh : 0) + hh) > 100);
+        render_image_free(&im);
+    }
+    char name[32];
+    snprintf(name, sizeof name, "%s", render_corner_name(RENDER_CORNER_BOTTOM_RIGHT));
+    render_corner back;
+    assert_int_equal(render_corner_parse(name, &back), 0);
+    assert_int_equal(back, RENDER_CORNER_BOTTOM_RIGHT);
+    assert_int_equal(render_corner_parse("middle", &back), -1);
+
+    /* The sensors view: a pattern leaves only its panels. */
+    render_view pv = render_default_view(&world, RENDER_VIEW_SENSORS);
+    pv.overlay = false;
+    render_image panels_all = draw(rc, &pv, &f, 320, 240);
+    assert_int_equal(render_view_add_sensor_pattern(&pv, "laser"), 0);
+    render_image panels_laser = draw(rc, &pv, &f, 320, 240);
+    assert_true(differing_in(&panels_all, &panels_laser, 0, 0, 320, 240) > 1000);
+    render_image_free(&panels_all);
+    render_image_free(&panels_laser);
+    render_image_free(&plain);
+    render_image_free(&all);
+    render_image_free(&none);
+    render_image_free(&laser);
+    render_image_free(&sonar);
+    render_image_free(&both);
+    render_destroy(rc);
+}
+
 /* Writes im as DIR/NAME. */
 static void put_png(const char *dir, const char *name, const render_image *im)
 {
@@ -1393,6 +1493,29 @@ static void test_render_command(void **state)
     snprintf(args, sizeof args, "'%s' render '%s' --view side --force --out '%s'", MARIE_EXE,
              FIXTURE, o);
     assert_int_equal(run(args, out, sizeof out), 2);
+    /* --sensors and --overlay: --sensors none is --no-sensors, --overlay off --no-overlay. */
+    char o2[256];
+    path_in_tmp(o2, sizeof o2, "cli_switch.png");
+    snprintf(args, sizeof args, "'%s' render '%s' --sensors none --overlay off --force --out '%s'",
+             MARIE_EXE, FIXTURE, o);
+    assert_int_equal(run(args, out, sizeof out), 0);
+    snprintf(args, sizeof args, "'%s' render '%s' --no-sensors --no-overlay --force --out '%s'",
+             MARIE_EXE, FIXTURE, o2);
+    assert_int_equal(run(args, out, sizeof out), 0);
+    assert_true(same_file(o, o2));
+    snprintf(args, sizeof args,
+             "'%s' render '%s' --sensors 'laser,sonar*' --overlay bottom_right --force --out '%s'",
+             MARIE_EXE, FIXTURE, o2);
+    assert_int_equal(run(args, out, sizeof out), 0);
+    assert_false(same_file(o, o2));
+    snprintf(args, sizeof args, "'%s' render '%s' --sensors lazer --force --out '%s'", MARIE_EXE,
+             FIXTURE, o2);
+    assert_int_equal(run(args, out, sizeof out), 2);
+    assert_non_null(strstr(out, "'lazer' matches no sensor of any robot"));
+    snprintf(args, sizeof args, "'%s' render '%s' --overlay middle --force --out '%s'", MARIE_EXE,
+             FIXTURE, o2);
+    assert_int_equal(run(args, out, sizeof out), 2);
+    assert_non_null(strstr(out, "top_left, top_right, bottom_left, bottom_right or off"));
 }
 
 int main(void)
@@ -1418,6 +1541,7 @@ int main(void)
         cmocka_unit_test(test_sequence_draw),
         cmocka_unit_test(test_diff_command),
         cmocka_unit_test(test_diff_folders),
+        cmocka_unit_test(test_view_switches),
         cmocka_unit_test(test_diff_pixel_limit),
         cmocka_unit_test(test_render_command),
     };

@@ -3,6 +3,7 @@
  * hand, samples their sensors once and renders one view to a PNG file.
  */
 #include <errno.h>
+#include <fnmatch.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -19,8 +20,8 @@ static void render_usage(FILE *f)
     fprintf(f,
         "usage: marie render WORLD [--place NAME=x,y,yaw_deg]... [--view top|chase|fixed|sensors]\n"
         "                    [--robot NAME] [--size WxH] [--gl osmesa|egl] [--eye x,y,z]\n"
-        "                    [--target x,y,z] [--fov DEG] [--time T] [--seed N] [--no-overlay]\n"
-        "                    [--no-sensors] [--force] --out FILE.png\n\n"
+        "                    [--target x,y,z] [--fov DEG] [--time T] [--seed N]\n"
+        "                    [--overlay CORNER|off] [--sensors LIST|none] [--force] --out FILE.png\n\n"
         "Renders one frame of the world WORLD to a PNG file: the robots at their world\n"
         "poses (or where --place puts them), with what their sensors see, sampled once.\n\n"
         "  --place NAME=x,y,yaw_deg  put robot NAME at x, y (m), heading yaw (degrees)\n"
@@ -36,8 +37,11 @@ static void render_usage(FILE *f)
         "  --fov DEG       vertical field of view of chase and fixed views (default 50)\n"
         "  --time T        simulation time in s, shown and given to the sensors (default 0)\n"
         "  --seed N        seed of the sensor noise streams (default 1)\n"
-        "  --no-overlay    no text over the image\n"
-        "  --no-sensors    do not draw sensor readings\n"
+        "  --overlay C     where the text goes: top_left (default), top_right,\n"
+        "                  bottom_left, bottom_right, or off (--no-overlay)\n"
+        "  --sensors LIST  draw only the readings of the sensors named, a comma-separated\n"
+        "                  list of names or shell patterns (laser,sonar*), each matching a\n"
+        "                  sensor of some robot; none draws no reading (--no-sensors)\n"
         "  --force         overwrite FILE.png if it exists\n"
         "  --out FILE.png  the image to write\n\n"
         "Exit status: 0 written, 2 bad input or usage (a robot placed off the floor,\n"
@@ -93,7 +97,45 @@ typedef struct render_args {
     double eye[3], target[3], fov_deg, t;
     unsigned long long seed;
     bool overlay, sensors, force;
+    render_corner corner;
+    const char *sensor_list; /* --sensors, or NULL */
 } render_args;
+
+/*
+ * The --sensors list into the view: each name or pattern must match a
+ * sensor of some robot's type (a name that matches none is a typo). 0, or
+ * -1 with a message.
+ */
+static int sensor_patterns(const world_db *w, const char *list, render_view *v)
+{
+    char buf[1024];
+    if (snprintf(buf, sizeof buf, "%s", list) >= (int)sizeof buf) {
+        fprintf(stderr, "marie render: --sensors: the list is longer than %zu characters\n",
+                sizeof buf - 1);
+        return -1;
+    }
+    char *save = NULL;
+    for (char *p = strtok_r(buf, ",", &save); p; p = strtok_r(NULL, ",", &save)) {
+        if (render_view_add_sensor_pattern(v, p)) {
+            fprintf(stderr, "marie render: --sensors %s: at most %d names of %d characters\n",
+                    list, RENDER_SENSOR_PATTERNS, WORLD_NAME_MAX - 1);
+            return -1;
+        }
+        bool found = false;
+        for (int t = 0; t < w->ntypes && !found; t++)
+            for (int s = 0; s < w->types[t].nsensors && !found; s++)
+                found = fnmatch(p, w->types[t].sensors[s].name, 0) == 0;
+        if (!found) {
+            fprintf(stderr, "marie render: --sensors: '%s' matches no sensor of any robot\n", p);
+            return -1;
+        }
+    }
+    if (v->nsensor_patterns == 0) {
+        fprintf(stderr, "marie render: --sensors '%s': no name (none draws no reading)\n", list);
+        return -1;
+    }
+    return 0;
+}
 
 /* 0 to go on, else the exit status (help printed: 0 is returned as -1). */
 static int parse_args(int argc, char **argv, render_args *a)
@@ -109,7 +151,8 @@ static int parse_args(int argc, char **argv, render_args *a)
         bool takes = !strcmp(o, "--place") || !strcmp(o, "--view") || !strcmp(o, "--robot") ||
                      !strcmp(o, "--size") || !strcmp(o, "--gl") || !strcmp(o, "--eye") ||
                      !strcmp(o, "--target") || !strcmp(o, "--fov") || !strcmp(o, "--time") ||
-                     !strcmp(o, "--seed") || !strcmp(o, "--out");
+                     !strcmp(o, "--seed") || !strcmp(o, "--out") || !strcmp(o, "--overlay") ||
+                     !strcmp(o, "--sensors");
         if (takes && !val) {
             fprintf(stderr, "marie render: %s needs a value\n", o);
             return 2;
@@ -166,8 +209,18 @@ static int parse_args(int argc, char **argv, render_args *a)
             a->out = val;
         } else if (!strcmp(o, "--no-overlay")) {
             a->overlay = false;
+        } else if (!strcmp(o, "--overlay")) {
+            a->overlay = strcmp(val, "off") != 0;
+            if (a->overlay && render_corner_parse(val, &a->corner)) {
+                fprintf(stderr, "marie render: --overlay %s: use top_left, top_right, "
+                                "bottom_left, bottom_right or off\n", val);
+                return 2;
+            }
         } else if (!strcmp(o, "--no-sensors")) {
             a->sensors = false;
+        } else if (!strcmp(o, "--sensors")) {
+            a->sensors = strcmp(val, "none") != 0;
+            a->sensor_list = a->sensors ? val : NULL;
         } else if (!strcmp(o, "--force")) {
             a->force = true;
         } else if (o[0] == '-' && o[1]) {
@@ -228,7 +281,12 @@ static int render_world(const world_db *w, const render_args *a, int robot)
     render_view v = render_default_view(w, a->view);
     v.robot = robot;
     v.overlay = a->overlay;
+    v.overlay_corner = a->corner;
     v.sensors = a->sensors;
+    if (a->sensor_list && sensor_patterns(w, a->sensor_list, &v)) {
+        status = 2;
+        goto done;
+    }
     v.fov = a->fov_deg * (M_PI / 180.0);
     if (a->eye_given)
         memcpy(v.eye, a->eye, sizeof v.eye);
