@@ -40,5 +40,16 @@ function(example name)
 endfunction()
 
 example(trajectory trajectory.yaml yard.yaml)
-example(sbc sbc.yaml sbc_off.yaml hall_boxes.yaml)
+example(sbc sbc.yaml sbc_off.yaml sbc_dropout.yaml hall_boxes.yaml)
 example(pmc_direct pmc_direct.yaml open_floor.yaml)
+
+# The trajectory example as a module (examples/trajectory_module/): a program
+# of its own over the C client (marie::client; pkg-config marie-client),
+# beside its scenario, which marie starts (`modules:`).
+add_executable(trajectory_module trajectory_module/trajectory_module.c)
+target_compile_options(trajectory_module PRIVATE -Wall -Wextra -ffp-contract=off)
+target_link_libraries(trajectory_module PRIVATE marie::client ${MATH_LIBRARY})
+set_target_properties(trajectory_module PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/trajectory_module)
+configure_file(trajectory_module/trajectory_module.yaml
+  ${CMAKE_CURRENT_BINARY_DIR}/trajectory_module/trajectory_module.yaml COPYONLY)

@@ -91,6 +91,7 @@ struct pmc_board {
     double acceleration_scale;/* acceleration register LSB per tick/s^2: 2^16 T^2 */
     uint64_t samples;         /* servo samples since reset */
     pmc_axis axis[PMC_AXES];
+    unsigned refused;         /* axes whose host commands are refused (a fault) */
 };
 
 /* Power-on registers of one axis (encoder baseline given). */

@@ -2,7 +2,8 @@
  * pmc_cmd.c - the driver API on the simulated board: host commands (LFIL,
  * LTRJ, STT, DFH, SBPA/SBPR, LPEI/LPES, RSTI) and data reports (RDRP, RDDP,
  * RDRV, RDDV, RDSUM, RDSTAT). A refused command changes nothing but the
- * axis's command-error bit.
+ * axis's command-error bit; while an axis's commands are refused
+ * (pmc_sim_refuse_commands()) every host command to it is refused so.
  */
 #include <assert.h>
 #include <math.h>
@@ -40,6 +41,8 @@ int pmc_set_filter(pmc_board *b, int axis, const pmc_filter *f)
     pmc_axis *a = axis_of(b, axis);
     if (!a)
         return PMC_E_AXIS;
+    if (b->refused >> axis & 1u)
+        return refuse(a, PMC_E_STATE);
     const int c[4] = {f->kp, f->ki, f->kd, f->il};
     for (int i = 0; i < 4; i++)
         if (c[i] < 0 || c[i] > PMC_COEF_MAX)
@@ -80,6 +83,8 @@ int pmc_load_trajectory(pmc_board *b, int axis, const pmc_trajectory *t)
     pmc_axis *a = axis_of(b, axis);
     if (!a)
         return PMC_E_AXIS;
+    if (b->refused >> axis & 1u)
+        return refuse(a, PMC_E_STATE);
     if (t->mode != PMC_MODE_POSITION && t->mode != PMC_MODE_VELOCITY)
         return refuse(a, PMC_E_RANGE);
     pmc_pending p = {.loaded = true, .mode = t->mode};
@@ -115,7 +120,7 @@ int pmc_start(pmc_board *b, unsigned axis_mask)
     if (axis_mask == 0 || (axis_mask & ~valid))
         rc = PMC_E_AXIS;
     for (int i = 0; i < b->def.axes && !rc; i++)
-        if ((axis_mask >> i & 1u) && !b->axis[i].pending.loaded)
+        if ((axis_mask >> i & 1u) && (!b->axis[i].pending.loaded || (b->refused >> i & 1u)))
             rc = PMC_E_STATE;
     if (rc) {
         for (int i = 0; i < b->def.axes; i++)
@@ -156,6 +161,8 @@ int pmc_stop(pmc_board *b, int axis, pmc_stop_kind kind)
     pmc_axis *a = axis_of(b, axis);
     if (!a)
         return PMC_E_AXIS;
+    if (b->refused >> axis & 1u)
+        return refuse(a, PMC_E_STATE);
     switch (kind) {
     case PMC_STOP_SMOOTH:
         if (a->running)
@@ -188,6 +195,8 @@ int pmc_define_home(pmc_board *b, int axis)
     pmc_axis *a = axis_of(b, axis);
     if (!a)
         return PMC_E_AXIS;
+    if (b->refused >> axis & 1u)
+        return refuse(a, PMC_E_STATE);
     /* Every position moves with the origin, so the motion does not change. */
     int64_t home = a->actual_position;
     a->actual_position = 0;
@@ -204,6 +213,8 @@ int pmc_set_index_position(pmc_board *b, int axis)
     pmc_axis *a = axis_of(b, axis);
     if (!a)
         return PMC_E_AXIS;
+    if (b->refused >> axis & 1u)
+        return refuse(a, PMC_E_STATE);
     a->index_armed = true;
     return PMC_OK;
 }
@@ -223,6 +234,8 @@ int pmc_set_breakpoint(pmc_board *b, int axis, int32_t position, bool relative)
     pmc_axis *a = axis_of(b, axis);
     if (!a)
         return PMC_E_AXIS;
+    if (b->refused >> axis & 1u)
+        return refuse(a, PMC_E_STATE);
     int64_t bp = relative ? (int64_t)a->last_target + position : position;
     if (bp < PMC_POS_MIN || bp > PMC_POS_MAX)
         return refuse(a, PMC_E_RANGE);
@@ -236,6 +249,8 @@ int pmc_set_position_error_limit(pmc_board *b, int axis, int32_t ticks, bool sto
     pmc_axis *a = axis_of(b, axis);
     if (!a)
         return PMC_E_AXIS;
+    if (b->refused >> axis & 1u)
+        return refuse(a, PMC_E_STATE);
     if (ticks < 0 || ticks > PMC_COEF_MAX)
         return refuse(a, PMC_E_RANGE);
     a->error_limit = ticks;
@@ -318,6 +333,8 @@ int pmc_reset_status(pmc_board *b, int axis, uint8_t bits)
     pmc_axis *a = axis_of(b, axis);
     if (!a)
         return PMC_E_AXIS;
+    if (b->refused >> axis & 1u)
+        return refuse(a, PMC_E_STATE);
     a->status &= (uint8_t)~(bits & PMC_ST_CLEARABLE);
     return PMC_OK;
 }

@@ -104,6 +104,12 @@ void pmc_sim_reset(pmc_board *b)
     }
 }
 
+void pmc_sim_refuse_commands(pmc_board *b, unsigned axis_mask)
+{
+    assert(b);
+    b->refused = axis_mask & ((1u << PMC_AXES) - 1u);
+}
+
 /* floor(x / n) for n > 0. */
 static int64_t floor_div(int64_t x, int64_t n)
 {

@@ -58,6 +58,15 @@ void pmc_sim_sample(pmc_board *b);
 /* Back to power-on state, every register as after the chip's RESET. */
 void pmc_sim_reset(pmc_board *b);
 
+/*
+ * A fault of the board: from now on every host command to an axis of
+ * axis_mask (bit i: axis i) is refused with PMC_E_STATE and sets that axis's
+ * command-error bit, as a chip that no longer takes its host's commands;
+ * data reports are still answered. 0 accepts every command again. Neither a
+ * reset nor a snapshot changes it: it is the board's wiring, not a register.
+ */
+void pmc_sim_refuse_commands(pmc_board *b, unsigned axis_mask);
+
 /* Every register and the profile generator's internal state, chip units. */
 typedef struct pmc_sim_registers {
     int32_t actual_position;   /* counts */

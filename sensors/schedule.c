@@ -693,6 +693,12 @@ const sensors_reading *sensors_get(const sensors_sim *ss, int robot, int sensor)
     return st && st->mounted ? &st->r : NULL;
 }
 
+sensors_reading *sensors_edit(sensors_sim *ss, int robot, int sensor)
+{
+    sensors_state *st = ss ? sensors_slot(ss, robot, sensor) : NULL;
+    return st && st->mounted ? &st->r : NULL;
+}
+
 void sensors_set_contact(sensors_sim *ss, int robot, int zone, bool contact)
 {
     if (robot < 0 || robot >= ss->w->nrobots || zone < 0 || zone >= WORLD_ZONES)

@@ -163,6 +163,17 @@ void sensors_sample_all(sensors_sim *ss, double t);
  */
 const sensors_reading *sensors_get(const sensors_sim *ss, int robot, int sensor);
 
+/* Room in the echo train of a sonar's reading from sensors_get(), echoes. */
+#define SENSORS_ECHO_ROOM 32
+
+/*
+ * The same reading, writable, for whoever falsifies what a sensor reports
+ * (the simulator's faults) between its sample and its readers: values may be
+ * changed, and a sonar's nechoes set anywhere up to SENSORS_ECHO_ROOM, but
+ * no array replaced. The next sample overwrites it all.
+ */
+sensors_reading *sensors_edit(sensors_sim *ss, int robot, int sensor);
+
 /* Bumper or contact state from the plant, for collision zones in physical runs. */
 void sensors_set_contact(sensors_sim *ss, int robot, int zone, bool contact);
 

@@ -10,7 +10,7 @@
 #include "scene_priv.h"
 #include "sensors.h"
 
-#define SENSORS_SONAR_MAX_ECHOES 32 /* echoes kept per sonar reading */
+#define SENSORS_SONAR_MAX_ECHOES SENSORS_ECHO_ROOM /* echoes kept per sonar reading */
 #define SENSORS_CONTACT_TOL 1e-6    /* m: a bumper closes at this distance */
 #define SENSORS_TIME_TOL 1e-9       /* s: a sensor due this close to now samples now */
 

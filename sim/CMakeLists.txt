@@ -3,11 +3,13 @@
 # clock; the outputs of `marie run`.
 marie_add_library(sim
   SOURCES robot_pmc.c robot_pmc_io.c robot_vcart.c scenario.c sim.c script.c control.c
-          writer.c writers.c snapshot.c plugin.c run.c run_out.c run_plot.c
+          writer.c writers.c snapshot.c plugin.c run.c run_out.c run_plot.c scenario_modules.c
+          run_provenance.c scenario_set.c scenario_faults.c fault.c fault_check.c fault_sensors.c
   HEADERS sim.h
   PUBLIC_LAYERS world plant pmc vcart sensors render
   PRIVATE_LAYERS yaml
-  PRIVATE PkgConfig::FYAML PkgConfig::JANSSON PkgConfig::CAIRO PkgConfig::PNG ${MATH_LIBRARY}
+  PRIVATE PkgConfig::FYAML PkgConfig::JANSSON PkgConfig::CAIRO PkgConfig::PNG
+          PkgConfig::NETTLE ${MATH_LIBRARY}
           ${CMAKE_DL_LIBS})
 target_compile_definitions(marie_sim_objects PRIVATE MARIE_VERSION="${PROJECT_VERSION}"
   MARIE_ODE_VERSION="${ODE_VERSION}")

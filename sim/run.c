@@ -17,6 +17,7 @@
 
 #include <cairo.h>
 
+#include "run_provenance_priv.h"
 #include "sim_priv.h"
 
 static double now_s(void)
@@ -138,6 +139,9 @@ static int write_summary(const sim_instance *s, const sim_run_def *def, bool run
     json_object_set_new(lib, "jansson", json_string(jansson_version_str()));
     json_object_set_new(lib, "libfyaml", json_string(fy_library_version()));
     json_object_set_new(root, "libraries", lib);
+    /* In the final summary: the first stays as small as it was. */
+    if (!running)
+        json_object_set_new(root, "provenance", sim_run_provenance(s->sc, s->w, def));
 
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
@@ -195,7 +199,13 @@ static sim_status claim_folder(sim_instance *s, const sim_run_def *def, bool fra
                                run_writers *rw, char *err, size_t errlen)
 {
     const sim_scenario *sc = s->sc;
-    const char *names[10];
+    /* The run's own files, then those of its hook (the module server's). */
+    int nhook = def->hook ? def->hook->nfiles : 0;
+    const char **names = malloc(sizeof *names * (size_t)(10 + nhook));
+    if (!names) {
+        snprintf(err, errlen, "out of memory");
+        return SIM_E_NOMEM;
+    }
     int n = 0;
     /* The files replaced whole have their temporaries beside them for a moment. */
     names[n++] = "summary.json";
@@ -210,7 +220,12 @@ static sim_status claim_folder(sim_instance *s, const sim_run_def *def, bool fra
         names[n++] = SIM_OUT_FRAMES;
     if (frames && sc->frames.video)
         names[n++] = "video.mp4";
-    if (sim_out_claim(&rw->out, def->out_dir, def->force, names, n, frames, err, errlen))
+    for (int i = 0; i < nhook; i++)
+        names[n++] = def->hook->files[i];
+    int claimed = sim_out_claim(&rw->out, def->out_dir, def->force, names, n, frames, err,
+                                errlen);
+    free(names);
+    if (claimed)
         return SIM_E_INPUT;
     /* The files written in lines, which the guardian mends should the run be
        killed; without a guardian a kill can cut their last line. */
@@ -268,6 +283,14 @@ static sim_status attach_writers(sim_instance *s, const sim_run_def *def, run_wr
         fd.has_eye = sc->frames.eye[0] || sc->frames.eye[1] || sc->frames.eye[2];
         memcpy(fd.eye, sc->frames.eye, sizeof fd.eye);
         memcpy(fd.target, sc->frames.target, sizeof fd.target);
+        fd.overlay = !sc->frames.no_overlay;
+        fd.overlay_at = sc->frames.overlay_at[0] ? sc->frames.overlay_at : "top_left";
+        fd.sensors = !sc->frames.no_sensors;
+        const char *patterns[SIM_FRAMES_SENSOR_PATTERNS];
+        for (int i = 0; i < sc->frames.nsensor_patterns; i++)
+            patterns[i] = sc->frames.sensor_patterns[i];
+        fd.nsensor_patterns = sc->frames.nsensor_patterns;
+        fd.sensor_patterns = patterns;
         char msg[1024];
         if (!(rw->frames = sim_writer_frames(&fd, s->w, msg, sizeof msg))) {
             snprintf(err, errlen, "%s: %s", sc->path, msg);
@@ -316,6 +339,14 @@ sim_status sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def 
         snprintf(err, errlen, "no output directory");
         return SIM_E_ARG;
     }
+    /* Modules are the module server's (serve.h), which runs them through a
+       hook: without one they would be left out without a word. */
+    if (sc->nmodules && !def->hook) {
+        snprintf(err, errlen, "%s:%d:%d: the scenario names modules: it runs through the "
+                 "module server (serve_run(), marie run, marie serve)", sc->path,
+                 sc->modules[0].line, sc->modules[0].col);
+        return SIM_E_INPUT;
+    }
     /* The guardian first, while the process is small: a fork copies its
        page tables, and later writes of the run to pages it shares with the
        child would be copies. */
@@ -345,9 +376,17 @@ sim_status sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def 
         return st;
     }
 
+    /* The hook's part (the modules, say) before time runs; its failure is
+       the run's. */
+    if (def->hook && def->hook->start && (st = def->hook->start(def->hook->ctx, s, err, errlen)))
+        sim_fail(s, st, "%s", err);
     double t0 = now_s(), last = t0;
+    /* A hook that drives the run (a console) advances time itself. */
+    if (!s->status && def->hook && def->hook->drive &&
+        (st = def->hook->drive(def->hook->ctx, s, (double)s->end / SIM_NS, err, errlen)))
+        sim_fail(s, st, "%s", err);
     /* Steps of 50 ms of simulated time between looks at the wall clock. */
-    for (int64_t until = 0; !s->status && until < s->end;) {
+    for (int64_t until = 0; !s->status && until < s->end && !(def->hook && def->hook->drive);) {
         until = until + SIM_NS / 20 < s->end ? until + SIM_NS / 20 : s->end;
         sim_advance_to(s, (double)until / SIM_NS);
         double t = now_s();
@@ -356,6 +395,8 @@ sim_status sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def 
             last = t;
         }
     }
+    if (def->hook && def->hook->finish)
+        def->hook->finish(def->hook->ctx, s);
     /* The frames still being drawn and written belong to the run's time. */
     close_writer(s, rw.frames);
     double wall = now_s() - t0;

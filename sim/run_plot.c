@@ -1,7 +1,7 @@
 /*
  * run_plot.c - path.png: the true, dead-reckoned and commanded paths of every
- * robot over the world's outline, with axes in metres, a scale bar and a
- * legend, drawn with cairo.
+ * robot over the world's outline, the starts and ends of its faults, with
+ * axes in metres, a scale bar and a legend, drawn with cairo.
  */
 #include <math.h>
 #include <stdio.h>
@@ -147,7 +147,32 @@ static void draw_axes(cairo_t *cr, const plot_frame *f, const world_db *w)
     cairo_show_text(cr, label);
 }
 
-static void draw_legend(cairo_t *cr, int nrobots, const char *const *names)
+/* A fault's start: a disc of the robot's colour; its end: a ring. */
+static void draw_mark(cairo_t *cr, double px, double py, const double *c, bool start)
+{
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, px, py, 5.0, 0, 2 * M_PI);
+    cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+    cairo_set_line_width(cr, 2.0);
+    if (start) {
+        cairo_fill_preserve(cr);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_set_line_width(cr, 1.0);
+    }
+    cairo_stroke(cr);
+}
+
+static void draw_marks(cairo_t *cr, const plot_frame *f, int nmarks, const sim_plot_mark *m)
+{
+    cairo_set_dash(cr, NULL, 0, 0);
+    for (int i = 0; i < nmarks; i++) {
+        double px, py;
+        to_px(f, m[i].x, m[i].y, &px, &py);
+        draw_mark(cr, px, py, robot_rgb[m[i].robot % 6], m[i].start);
+    }
+}
+
+static void draw_legend(cairo_t *cr, int nrobots, const char *const *names, bool marks)
 {
     static const char *kinds[3] = {"true", "dead reckoning", "commanded"};
     double x = PLOT_W - MARGIN_R + 30, y = MARGIN_T + 14;
@@ -171,6 +196,13 @@ static void draw_legend(cairo_t *cr, int nrobots, const char *const *names)
             snprintf(label, sizeof label, "%s %s", names[r], kinds[k]);
             cairo_show_text(cr, label);
         }
+    }
+    static const double grey[3] = {0.5, 0.5, 0.5};
+    for (int k = 0; marks && k < 2; k++, y += 16) {
+        draw_mark(cr, x + 20, y - 4, grey, k == 0);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_move_to(cr, x + 50, y);
+        cairo_show_text(cr, k == 0 ? "fault start" : "fault end");
     }
     cairo_restore(cr);
 }
@@ -214,8 +246,8 @@ static cairo_status_t append_png(void *closure, const unsigned char *data, unsig
 
 int sim_plot_paths(const char *png_path, const world_db *w, int nrobots,
                    const char *const *names, const sim_path_series *truth,
-                   const sim_path_series *est, const sim_path_series *cmd,
-                   char *err, size_t errlen)
+                   const sim_path_series *est, const sim_path_series *cmd, int nmarks,
+                   const sim_plot_mark *marks, char *err, size_t errlen)
 {
     cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, PLOT_W, PLOT_H);
     cairo_t *cr = cairo_create(s);
@@ -241,8 +273,9 @@ int sim_plot_paths(const char *png_path, const world_db *w, int nrobots,
         }
         cairo_set_dash(cr, NULL, 0, 0);
     }
+    draw_marks(cr, &f, nmarks, marks);
     draw_axes(cr, &f, w);
-    draw_legend(cr, nrobots, names);
+    draw_legend(cr, nrobots, names, nmarks > 0);
 
     cairo_destroy(cr);
     /* Encoded in memory and put in place whole: a full disk leaves no part

@@ -21,11 +21,19 @@ typedef struct sim_path_series {
 int sim_path_push(sim_path_series *s, double x, double y);
 void sim_path_free(sim_path_series *s);
 
-/* Draws path.png: per robot the true, dead-reckoned and commanded paths. */
+/* A fault's start or end where its robot truly was, for path.png. */
+typedef struct sim_plot_mark {
+    int robot;
+    double x, y;    /* m */
+    bool start;     /* false: its end */
+} sim_plot_mark;
+
+/* Draws path.png: per robot the true, dead-reckoned and commanded paths,
+   and the marks of its faults (a legend for them only when there are). */
 int sim_plot_paths(const char *png_path, const world_db *w, int nrobots,
                    const char *const *names, const sim_path_series *truth,
-                   const sim_path_series *est, const sim_path_series *cmd,
-                   char *err, size_t errlen);
+                   const sim_path_series *est, const sim_path_series *cmd, int nmarks,
+                   const sim_plot_mark *marks, char *err, size_t errlen);
 
 /* --- the output folder (run_out.c) -------------------------------------------
  *

@@ -2,6 +2,7 @@
  * scenario.c - loading scenario files (see docs/scenario.md for every field).
  */
 #include <errno.h>
+#include <fnmatch.h>
 #include <libgen.h>
 #include <limits.h>
 #include <math.h>
@@ -11,6 +12,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "modules_priv.h"
+#include "scenario_priv.h"
+#include "fault_priv.h"
 #include "sim.h"
 #include "yaml_doc.h"
 
@@ -56,6 +60,8 @@ static const override_field override_fields[] = {
     OV(drive_static_friction, 0, 1000, 1), OV(drive_kinetic_friction, 0, 1000, 1),
     OV(steer_static_friction, 0, 1000, 1), OV(steer_kinetic_friction, 0, 1000, 1),
     OV(tyre_friction_scale, 0, 10, 1),
+    OV(drive_encoder_ticks, 1, 1e7, 1), OV(steer_encoder_ticks, 1, 1e7, 1),
+    OV(steer_offset, -10, 10, WORLD_DEG),
 };
 #define NOVERRIDES (sizeof override_fields / sizeof override_fields[0])
 
@@ -470,10 +476,60 @@ static int parse_robot(yaml_doc *c, const char *scenario, yaml_node *key, yaml_n
     return 0;
 }
 
+/*
+ * What frames draw: `overlay: true | false | CORNER`, `sensors: true | false
+ * | [NAME or PATTERN, ...]` (the patterns are checked against the world's
+ * sensors at bind time).
+ */
+static int parse_frames_drawing(yaml_doc *c, yaml_node *m, sim_scenario *sc)
+{
+    static const char *const corners[] = {"top_left", "top_right", "bottom_left", "bottom_right"};
+    yaml_node *n;
+    if ((n = yaml_get(m, "overlay"))) {
+        const char *t = n->kind == YAML_SCALAR ? n->text : "";
+        if (!strcmp(t, "true") || !strcmp(t, "false"))
+            sc->frames.no_overlay = !strcmp(t, "false");
+        else {
+            bool known = false;
+            for (size_t i = 0; i < sizeof corners / sizeof *corners && !known; i++)
+                known = !strcmp(t, corners[i]);
+            if (!known)
+                return yaml_error(c, n, "'overlay' is true, false or a corner: top_left, "
+                                        "top_right, bottom_left or bottom_right");
+            snprintf(sc->frames.overlay_at, sizeof sc->frames.overlay_at, "%s", t);
+        }
+    }
+    if (!(n = yaml_get(m, "sensors")))
+        return 0;
+    if (n->kind == YAML_SCALAR) {
+        bool on = true;
+        if (yaml_bool(c, n, "sensors", &on))
+            return -1;
+        sc->frames.no_sensors = !on;
+        return 0;
+    }
+    if (yaml_expect_seq(c, n, "sensors"))
+        return -1;
+    if (n->n == 0 || n->n > SIM_FRAMES_SENSOR_PATTERNS)
+        return yaml_error(c, n, "'sensors' lists %d names: 1..%d (false draws none)", n->n,
+                          SIM_FRAMES_SENSOR_PATTERNS);
+    for (int i = 0; i < n->n; i++) {
+        char *p = sc->frames.sensor_patterns[i];
+        if (yaml_string(c, n->item[i], "sensors", p, WORLD_NAME_MAX))
+            return -1;
+        if (!p[0])
+            return yaml_error(c, n->item[i], "'sensors': an empty name");
+        sc->frames.sensor_patterns_at[i][0] = n->item[i]->line;
+        sc->frames.sensor_patterns_at[i][1] = n->item[i]->col;
+    }
+    sc->frames.nsensor_patterns = n->n;
+    return 0;
+}
+
 static int parse_frames(yaml_doc *c, yaml_node *m, sim_scenario *sc)
 {
     static const char *const keys[] = {"rate", "size", "view", "robot", "gl", "eye", "target",
-                                       "video", "enabled", NULL};
+                                       "video", "enabled", "overlay", "sensors", NULL};
     if (yaml_expect_map(c, m, "frames") || yaml_check_keys(c, m, "frames", keys))
         return -1;
     yaml_node *n;
@@ -525,7 +581,7 @@ static int parse_frames(yaml_doc *c, yaml_node *m, sim_scenario *sc)
         return -1;
     if ((n = yaml_get(m, "video")) && yaml_bool(c, n, "video", &sc->frames.video))
         return -1;
-    return 0;
+    return parse_frames_drawing(c, m, sc);
 }
 
 static int parse_sensors(yaml_doc *c, yaml_node *m, sim_scenario *sc)
@@ -572,7 +628,7 @@ static int parse_rate(yaml_doc *c, yaml_node *m, const char *what, double *rate)
 static int parse_root(yaml_doc *c, yaml_node *root, sim_scenario *sc)
 {
     static const char *const keys[] = {"world", "duration", "seed", "physics", "log", "frames",
-                                       "sensors", "robots", NULL};
+                                       "sensors", "robots", "modules", "faults", NULL};
     if (yaml_expect_map(c, root, "the scenario") || yaml_check_keys(c, root, "the scenario", keys))
         return -1;
     yaml_node *n;
@@ -605,6 +661,8 @@ static int parse_root(yaml_doc *c, yaml_node *root, sim_scenario *sc)
         return -1;
     if ((n = yaml_get(root, "sensors")) && parse_sensors(c, n, sc))
         return -1;
+    if ((n = yaml_get(root, "modules")) && sim_scenario_parse_modules(c, n, sc))
+        return -1;
     if ((n = yaml_get(root, "robots"))) {
         if (yaml_expect_map(c, n, "robots"))
             return -1;
@@ -618,6 +676,8 @@ static int parse_root(yaml_doc *c, yaml_node *root, sim_scenario *sc)
                 return -1;
         }
     }
+    if ((n = yaml_get(root, "faults")) && sim_scenario_parse_faults(c, n, sc))
+        return -1;
     return 0;
 }
 
@@ -635,27 +695,30 @@ static void scenario_defaults(sim_scenario *sc)
     snprintf(sc->frames.gl, sizeof sc->frames.gl, "osmesa");
 }
 
-int sim_scenario_load(const char *path, sim_scenario *out, char *err, size_t errlen)
+int sim_scenario_from_doc(yaml_doc *doc, const char *path, sim_scenario *out)
 {
     sim_scenario sc;
     scenario_defaults(&sc);
-    if (snprintf(sc.path, sizeof sc.path, "%s", path) >= (int)sizeof sc.path) {
-        snprintf(err, errlen, "%s:1:1: path too long (at most %d characters)", path,
-                 WORLD_PATH_MAX - 1);
-        return -1;
-    }
-    yaml_doc doc;
-    if (yaml_load_file(&doc, path, err, errlen))
-        return -1;
-    int rc = doc.root ? parse_root(&doc, doc.root, &sc)
-                      : yaml_error(&doc, NULL, "the scenario file is empty");
-    yaml_doc_free(&doc);
+    if (snprintf(sc.path, sizeof sc.path, "%s", path) >= (int)sizeof sc.path)
+        return yaml_error(doc, NULL, "path too long (at most %d characters)", WORLD_PATH_MAX - 1);
+    int rc = doc->root ? parse_root(doc, doc->root, &sc)
+                       : yaml_error(doc, NULL, "the scenario file is empty");
     if (rc) {
         sim_scenario_free(&sc);
         return -1;
     }
     *out = sc;
     return 0;
+}
+
+int sim_scenario_load(const char *path, sim_scenario *out, char *err, size_t errlen)
+{
+    yaml_doc doc;
+    if (yaml_load_file(&doc, path, err, errlen))
+        return -1;
+    int rc = sim_scenario_from_doc(&doc, path, out);
+    yaml_doc_free(&doc);
+    return rc;
 }
 
 /* The sensors of a robot's script conditions: a range sensor or a laser of its type. */
@@ -807,12 +870,27 @@ int sim_scenario_bind(sim_scenario *sc, const world_db *w, char *err, size_t err
         if (bind_conditions(sc, &sc->robots[i], w, err, errlen) ||
             bind_commands(sc, &sc->robots[i], w, err, errlen))
             return -1;
-    if (check_robots(sc, w, err, errlen))
+    if (check_robots(sc, w, err, errlen) || sim_scenario_bind_modules(sc, w, err, errlen) ||
+        sim_scenario_bind_faults(sc, w, err, errlen))
         return -1;
     if (sc->frames.robot[0] && world_find_robot(w, sc->frames.robot) < 0) {
         snprintf(err, errlen, "%s:%d:%d: frames: robot '%s' is not in the world %s", sc->path,
                  sc->frames.robot_at[0], sc->frames.robot_at[1], sc->frames.robot, sc->world);
         return -1;
+    }
+    /* A name of frames.sensors that matches no sensor of any robot is a typo. */
+    for (int i = 0; i < sc->frames.nsensor_patterns; i++) {
+        const char *p = sc->frames.sensor_patterns[i];
+        bool found = false;
+        for (int t = 0; t < w->ntypes && !found; t++)
+            for (int k = 0; k < w->types[t].nsensors && !found; k++)
+                found = fnmatch(p, w->types[t].sensors[k].name, 0) == 0;
+        if (!found) {
+            snprintf(err, errlen, "%s:%d:%d: frames: sensors: '%s' matches no sensor of any robot "
+                     "of the world %s", sc->path, sc->frames.sensor_patterns_at[i][0],
+                     sc->frames.sensor_patterns_at[i][1], p, sc->world);
+            return -1;
+        }
     }
     for (int i = 0; i < sc->nsensor_filter; i++) {
         char robot[2 * WORLD_NAME_MAX];
@@ -846,6 +924,10 @@ void sim_scenario_free(sim_scenario *sc)
         free(r->plugins);
     }
     free(sc->robots);
+    sim_scenario_free_modules(sc);
+    free(sc->faults);
+    sc->faults = NULL;
+    sc->nfaults = 0;
     free(sc->sensor_filter);
     free(sc->sensor_filter_at);
     sc->sensor_filter_at = NULL;

@@ -4,8 +4,9 @@
  * run at its own period on one integer clock (nanoseconds), in a fixed
  * order at each instant:
  *
- *   1. physics step ending at t        5. sensors (scene poses at t), then the
- *   2. script steps due at t              script's sensor conditions
+ *   1. physics step ending at t        5. sensors (scene poses at t), faults
+ *   2. faults starting or ending at t,    on their readings, then the script's
+ *      then script steps due at t         sensor conditions
  *   3. PMC servo samples               6. controllers (ticks, then runs)
  *   4. virtual-cart control cycles     7. writers' samples (log row, frame)
  *
@@ -19,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fault_priv.h"
 #include "sim_priv.h"
 
 const char *const sim_event_names[SIM_EVENT_NAMES] = {
@@ -158,7 +160,7 @@ static int create_robot(sim_instance *s, int i, char *err, size_t errlen)
 
     pmc_sim_def pd = sim_pmc_def_from_type(t);
     r->link = (sim_pmc_link){.plant = s->plant, .robot = i};
-    pmc_sim_io io = sim_pmc_plant_io(&r->link);
+    pmc_sim_io io = sim_faults_wire(s, i, sim_pmc_plant_io(&r->link));
     if (pmc_sim_check_def(&pd, err, errlen))
         return -1;
     if (!(r->pmc = pmc_sim_create(&pd, &io))) {
@@ -241,7 +243,11 @@ sim_status sim_create(const world_db *w, const sim_scenario *sc, const sim_def *
     s->seed = d.has_seed ? d.seed : sc ? sc->seed : 1;
     s->dt = sim_ns(1.0 / rate);
     s->end = sc ? sim_ns(sc->duration) : INT64_MAX;
-    sim_status st = build(s, err, errlen);
+    sim_status st = sim_faults_create(s, err, errlen);
+    if (!st)
+        st = build(s, err, errlen);
+    if (!st)
+        st = sim_faults_add_scenario(s, err, errlen);
     if (!st)
         st = sim_script_init(s, err, errlen);
     if (!st)
@@ -266,6 +272,7 @@ void sim_destroy(sim_instance *s)
         vcart_destroy(r->vc);
         pmc_sim_destroy(r->pmc);
     }
+    sim_faults_destroy(s);
     free(s->robots);
     free(s->cb);
     free(s->writers);
@@ -306,6 +313,9 @@ static int64_t next_instant(const sim_instance *s)
     int64_t wr = sim_writers_due(s);
     if (wr < t)
         t = wr;
+    int64_t f = sim_faults_due(s);
+    if (f < t)
+        t = f;
     int64_t st = sensors_due(s);
     /* A sensor overdue by rounding runs at the next nanosecond, never twice at one. */
     if (st <= s->t)
@@ -320,6 +330,7 @@ static void update_scene(sim_instance *s)
         bool bumper[WORLD_ZONES];
         plant_pose(s->plant, i, &x, &y, &yaw);
         plant_bumpers(s->plant, i, bumper);
+        sim_faults_bumpers(s, i, bumper);
         sensors_scene_set_pose(s->scene, i, x, y, yaw);
         for (int z = 0; z < WORLD_ZONES; z++)
             sensors_set_contact(s->sensors, i, z, bumper[z]);
@@ -363,6 +374,7 @@ static void run_instant(sim_instance *s, int64_t t)
         }
         s->physics_t = t;
     }
+    sim_faults_run(s);
     if (s->script)
         sim_script_timed(s);
     for (int i = 0; i < s->nrobots; i++) {
@@ -376,23 +388,26 @@ static void run_instant(sim_instance *s, int64_t t)
     }
     for (int i = 0; i < s->nrobots; i++) {
         sim_robot_rt *r = &s->robots[i];
-        if (r->detached || r->next_vc != t)
+        /* A fault may skip the cycle or make it late: own is its own time. */
+        int64_t own;
+        if (r->detached || r->next_vc != t || !sim_faults_cycle(s, i, &own))
             continue;
         bool bumper[WORLD_ZONES];
         plant_bumpers(s->plant, i, bumper);
+        sim_faults_bumpers(s, i, bumper);
         unsigned mask = 0;
         for (int z = 0; z < WORLD_ZONES; z++)
             mask |= bumper[z] ? 1u << z : 0u;
-        double ts = (double)t / SIM_NS;
+        double ts = (double)own / SIM_NS;
         if (vcart_set_bumpers(r->vc, ts, mask, err, sizeof err) == VCART_E_DRIVER ||
             vcart_cycle(r->vc, ts, err, sizeof err) == VCART_E_DRIVER)
             sim_fail(s, SIM_E_RUNTIME, "robot %s: %s", s->w->robots[i].name, err);
         sim_drain_events(s, r);
-        r->next_vc += r->vc_period;
     }
     if (s->sensors && sensors_due(s) <= t) {
         update_scene(s);
         sensors_step(s->sensors, (double)t / SIM_NS);
+        sim_faults_sensors(s);
         dispatch_readings(s);
         if (s->script)
             sim_script_sensors(s);

@@ -185,6 +185,91 @@ typedef struct sim_robot_script {
     sim_plugin_entry *plugins;  /* `controllers:`, in the file's order */
 } sim_robot_script;
 
+/* A module the scenario names (`modules:`): a process of its own that
+   drives a robot over the module protocol (docs/protocol.md). */
+typedef struct sim_module_entry {
+    char name[WORLD_NAME_MAX];
+    int argc;                  /* words of `command`; 0: started by hand and waited for */
+    char **argv;               /* NULL-terminated; a first word starting with ./ or ../
+                                  resolved from the scenario file's folder */
+    char robot[WORLD_NAME_MAX];/* "" when the world's only robot is meant */
+    int robot_index;           /* set by sim_scenario_bind() */
+    double rate;               /* Hz (default 10) */
+    double latency;            /* s, 0..10 (default 0) */
+    double phase;              /* s (default 0) */
+    double timeout;            /* s of wall clock a tick waits for its reply (default 10) */
+    bool on_fault_continue;    /* `on_fault: continue`; false: `end` (default) */
+    int line, col;             /* of the entry in the scenario file */
+} sim_module_entry;
+
+/* What a fault does (docs/faults.md has each kind, its target and parameters). */
+typedef enum sim_fault_kind {
+    /* a sensor of the robot */
+    SIM_FAULT_DROPOUT = 0,   /* samples return nothing, each with `probability` */
+    SIM_FAULT_STUCK,         /* the reading at the start, repeated */
+    SIM_FAULT_BIAS,          /* ranges: r scale + offset */
+    SIM_FAULT_NOISE,         /* ranges: + a normal deviate of `sigma` */
+    SIM_FAULT_PHANTOM,       /* sonar: phantom returns at `rate` */
+    SIM_FAULT_BLIND,         /* laser: beams within `from`..`to` return nothing */
+    /* an encoder (axis drive_left, drive_right, steering) */
+    SIM_FAULT_LOST_COUNTS,   /* each count lost with probability `rate` */
+    SIM_FAULT_FROZEN,        /* the count at the start, held */
+    SIM_FAULT_SIGN_FLIP,     /* counts from the start run backwards */
+    /* a motor and its amplifier (an axis) */
+    SIM_FAULT_STALL,         /* a jam of `torque` at the output */
+    SIM_FAULT_SATURATION,    /* the amplifier's output within +-`u_max` */
+    SIM_FAULT_DEAD,          /* the amplifier's output 0 */
+    SIM_FAULT_STEERING_STUCK,/* the steering jammed where it stands */
+    /* a bumper zone (front, rear, left, right) */
+    SIM_FAULT_BUMPER_PRESSED,
+    SIM_FAULT_BUMPER_RELEASED,
+    /* the PMC board (target pmc, or an axis for refuse) */
+    SIM_FAULT_RESET,         /* power-loss reset of every chip at `at` */
+    SIM_FAULT_REFUSE,        /* host commands refused */
+    /* the virtual cart's control cycle (target vcart) */
+    SIM_FAULT_LATE,          /* each cycle runs `delay` late */
+    SIM_FAULT_JITTER,        /* each cycle runs late by U(0, `jitter`) */
+    SIM_FAULT_SKIP,          /* cycles skipped, each with `probability` */
+    SIM_FAULT_KINDS
+} sim_fault_kind;
+
+/* A kind's word in files and events ("dropout", ...), NULL for none. */
+const char *sim_fault_kind_name(sim_fault_kind k);
+
+/*
+ * One fault: on a robot's target, from `at` until `until` (INFINITY: for
+ * ever), with the parameters its kind reads (the others are ignored). Its
+ * random draws come from a stream of its own, seeded from the instance's
+ * seed and its name: adding a fault changes no other stream.
+ */
+typedef struct sim_fault_def {
+    char name[WORLD_NAME_MAX];  /* unique; "" in the API: TARGET.KIND */
+    int robot;                  /* index in the world (set by sim_scenario_bind()) */
+    char robot_name[WORLD_NAME_MAX];
+    char target[WORLD_NAME_MAX];/* a sensor, an axis, a bumper zone, pmc, vcart */
+    sim_fault_kind kind;
+    double at;                  /* s, >= 0 */
+    double until;               /* s, > at, or INFINITY */
+    double probability;         /* dropout, skip: per sample or cycle, 0..1 (default 1) */
+    double offset;              /* bias: m (default 0) */
+    double scale;               /* bias: factor, > 0 (default 1) */
+    double sigma;               /* noise: m, > 0 */
+    double rate;                /* phantom: Hz, > 0; lost_counts: fraction 0..1 */
+    double from, to;            /* blind: rad relative to the mount yaw, from < to */
+    double torque;              /* stall: N m at the output, > 0 */
+    double u_max;               /* saturation: 0..1 */
+    double delay;               /* late: s, > 0, below the cycle period */
+    double jitter;              /* jitter: s, > 0, below the cycle period */
+    int line, col;              /* of the entry in the scenario file (0 0 in the API) */
+} sim_fault_def;
+
+/* A fault with every parameter at its default (kind dropout, at 0, for ever). */
+sim_fault_def sim_fault_default_def(void);
+
+/* Sensor name patterns a scenario's `frames.sensors` holds at most (the render
+   layer's RENDER_SENSOR_PATTERNS). */
+#define SIM_FRAMES_SENSOR_PATTERNS 16
+
 /* A scenario as loaded from its file (docs/scenario.md has every field). */
 typedef struct sim_scenario {
     char path[WORLD_PATH_MAX];
@@ -209,13 +294,39 @@ typedef struct sim_scenario {
         char gl[16];            /* osmesa | egl (default osmesa) */
         double eye[3], target[3]; /* m, camera of the fixed view */
         bool video;             /* also encode video.mp4 with ffmpeg */
+        bool no_overlay;        /* `overlay: false`: no text overlay (default false) */
+        char overlay_at[16];    /* its corner: top_left ("" too, the default), top_right,
+                                   bottom_left, bottom_right */
+        bool no_sensors;        /* `sensors: false`: draw no reading (default false) */
+        int nsensor_patterns;   /* with sensors: only those whose names match (0: all) */
+        char sensor_patterns[SIM_FRAMES_SENSOR_PATTERNS][WORLD_NAME_MAX];
+        int sensor_patterns_at[SIM_FRAMES_SENSOR_PATTERNS][2]; /* line, column of each */
     } frames;
     int nrobots;
     sim_robot_script *robots;
+    int nmodules;
+    sim_module_entry *modules;  /* `modules:`, in the file's order (docs/protocol.md) */
+    int nfaults;
+    sim_fault_def *faults;      /* `faults:`, in the file's order (docs/faults.md) */
 } sim_scenario;
 
 /* Loads a scenario. On error: -1 and "FILE:LINE:COL: message" in err. */
 int sim_scenario_load(const char *path, sim_scenario *out, char *err, size_t errlen);
+
+/*
+ * Loads a scenario with overrides (`marie run --set`): each of
+ * overrides[0..n) is "PATH=VALUE", a dotted path of the scenario's fields
+ * (`seed`, `robots.cart1.plant.wheelbase`, `robots.cart1.script.0.at`) and a
+ * YAML value, set in the file's tree before it is read (mappings absent from
+ * the file are created), so that every check of the file applies; a
+ * message about what an override put there reads "--set PATH=VALUE:
+ * message", and so does a robot that only an override names and the world
+ * lacks. resolved (may be NULL) receives the scenario after its overrides
+ * as JSON text (malloc'd; the caller frees it). On error: -1 and the
+ * message in err.
+ */
+int sim_scenario_load_with(const char *path, const char *const *overrides, int n,
+                           sim_scenario *out, char **resolved, char *err, size_t errlen);
 
 /*
  * Loads the scenario's world (world_load()). A world file that cannot be
@@ -248,6 +359,12 @@ int sim_scenario_bind(sim_scenario *sc, const world_db *w, char *err, size_t err
  * (the scenario file and the plugin's entry) in err.
  */
 int sim_scenario_check_plugins(const sim_scenario *sc, char *err, size_t errlen);
+
+/*
+ * Resolves each module's robot (`modules:`) against w (the world's only robot when it
+ * names none); sim_scenario_bind() calls it. -1 with "FILE:LINE:COL: message".
+ */
+int sim_scenario_bind_modules(sim_scenario *sc, const world_db *w, char *err, size_t errlen);
 
 /* Frees what sim_scenario_load() allocated: steps, plugin entries, their args. */
 void sim_scenario_free(sim_scenario *sc);
@@ -430,6 +547,31 @@ sim_status sim_sensor_mount(sim_instance *s, int robot, const world_sensor_def *
                             int *index, char *err, size_t errlen);
 sim_status sim_sensor_unmount(sim_instance *s, int robot, int sensor);
 
+/* --- faults -------------------------------------------------------------------
+ *
+ * Faults on purpose (docs/faults.md): the scenario's `faults:` and those
+ * added here act at their times; each start and end is an event of kind
+ * "fault". The robot is def->robot (robot_name is ignored here).
+ */
+
+/*
+ * Checks a fault against the instance's robots (target, kind, parameters,
+ * its window against the robot's other faults on the target) and adds it;
+ * its id in *id (may be NULL). A fault whose `at` has passed starts at the
+ * next instant. SIM_E_ARG with the reason in err.
+ */
+sim_status sim_add_fault(sim_instance *s, const sim_fault_def *def, int *id, char *err,
+                         size_t errlen);
+
+/* Ends a fault now (its end event is logged if it had started). */
+sim_status sim_remove_fault(sim_instance *s, int id);
+
+/*
+ * The names of the robot's faults active now, joined by '+' ("" for none),
+ * into buf (truncated to len); returns how many are active.
+ */
+int sim_faults_active(const sim_instance *s, int robot, char *buf, size_t len);
+
 /* --- controllers ------------------------------------------------------------
  *
  * A controller is the robot's own software: a function called at its rate
@@ -596,6 +738,14 @@ typedef struct sim_frames_def {
     const char *gl;       /* osmesa | egl (default osmesa) */
     bool has_eye;         /* fixed view: eye and target below (default: the view's own) */
     double eye[3], target[3]; /* m */
+    bool overlay;         /* draw the text overlay (default true) */
+    const char *overlay_at; /* its corner: top_left (default), top_right, bottom_left,
+                               bottom_right */
+    bool sensors;         /* draw the sensors' readings (default true) */
+    int nsensor_patterns; /* with sensors: only the sensors whose names match one of
+                             these shell patterns (at most SIM_FRAMES_SENSOR_PATTERNS);
+                             0 (default): every sensor */
+    const char *const *sensor_patterns;
 } sim_frames_def;
 sim_frames_def sim_frames_default_def(void);
 sim_writer *sim_writer_frames(const sim_frames_def *def, const world_db *w, char *err,
@@ -636,7 +786,36 @@ typedef struct sim_run_def {
     bool no_plugins;        /* refuse a scenario that names controller plugins
                                (SIM_E_PLUGIN) rather than run their code */
     const volatile sig_atomic_t *stop; /* set non-zero to stop (SIGINT) */
+    /* Provenance in summary.json (docs/scenario.md): the overrides the
+       scenario was loaded with ("PATH=VALUE") and the scenario they
+       resolved to, JSON text (NULL: not recorded). */
+    int noverrides;
+    const char *const *overrides;
+    const char *resolved;
+    const struct sim_run_hook *hook; /* a part of the run from a layer above (NULL: none) */
 } sim_run_def;
+
+/*
+ * A part of a run that a layer above this one brings (the module server,
+ * serve.h): the files it writes into the output folder, listed in the
+ * manifest with the run's own, and two calls. start is called once the
+ * instance exists and the writers are attached, before time runs; its
+ * failure fails the run (summary.json says so) with its status and
+ * message. finish is called, whenever start was, once time has run and
+ * before the writers close. drive, when set, advances time in place of
+ * the run's own loop (a console drives the run: `marie serve --console`):
+ * it is called once start has succeeded, with until the scenario's end
+ * (s), and returns when it is done (its driver has quit, or until is
+ * reached); a status other than SIM_OK fails the run with its message.
+ */
+typedef struct sim_run_hook {
+    void *ctx;
+    int nfiles;
+    const char *const *files;   /* names relative to the folder, without '/' */
+    sim_status (*start)(void *ctx, sim_instance *s, char *err, size_t errlen);
+    void (*finish)(void *ctx, sim_instance *s);
+    sim_status (*drive)(void *ctx, sim_instance *s, double until, char *err, size_t errlen);
+} sim_run_hook;
 
 sim_run_def sim_run_default_def(void);
 
@@ -656,7 +835,8 @@ typedef struct sim_run_result {
  * then summary.json, into def->out_dir. SIM_E_INPUT for bad input found
  * before anything ran (an output folder that is not empty, say);
  * SIM_E_RUNTIME for a failure while running (written into summary.json as
- * well); SIM_E_STOPPED when stopped by def->stop.
+ * well); SIM_E_STOPPED when stopped by def->stop. A scenario that names
+ * modules is SIM_E_INPUT without def->hook: serve_run() (serve.h) runs it.
  */
 sim_status sim_run(const sim_scenario *sc, const world_db *w, const sim_run_def *def,
                    sim_run_result *res, char *err, size_t errlen);

@@ -104,6 +104,7 @@ struct sim_instance {
     sim_writer **writers;           /* attached, in order */
     int nplugins;                   /* controller plugins loaded (plugin.c) */
     void **plugins;                 /* their dlopen handles, closed by sim_destroy */
+    struct sim_faults *faults;      /* faults on purpose (fault.c) */
     long events_total;
     long event_kind_count[SIM_EVENT_NAMES];
     int nother;                     /* other kinds of event seen, counted by name */

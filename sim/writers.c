@@ -17,7 +17,7 @@ static const char log_header[] =
     "t,robot,x,y,theta,est_x,est_y,est_theta,v,omega,cmd_v,cmd_curvature,"
     "steer_left,steer_right,w_rl,w_rr,w_fl,w_fr,u_left,u_right,u_steer,"
     "i_left,i_right,i_steer,slip_rl,slip_rr,slip_fl,slip_fr,"
-    "bumper_front,bumper_rear,bumper_left,bumper_right,exceptions\n";
+    "bumper_front,bumper_rear,bumper_left,bumper_right,exceptions,faults\n";
 
 typedef struct log_writer {
     sim_out_file f;
@@ -72,8 +72,12 @@ static int log_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
         }
         for (int z = 0; z < WORLD_ZONES; z++)
             sim_out_put(f, st->bumper[z] ? ",1" : ",0", 2);
-        int n = snprintf(num, sizeof num, ",%u\n", vs.exceptions);
+        int n = snprintf(num, sizeof num, ",%u,", vs.exceptions);
         sim_out_put(f, num, (size_t)n);
+        char active[512];
+        sim_faults_active(s, i, active, sizeof active);
+        sim_out_csv_field(f, active);
+        sim_out_put(f, "\n", 1);
         if (sim_out_line_end(f, err, errlen))
             return -1;
     }
@@ -293,7 +297,33 @@ typedef struct plot_writer {
     const world_db *w;        /* of the instance sampled (it outlives the writer) */
     int n;
     sim_path_series *truth, *est, *cmd;
+    int nmarks, capmarks;
+    sim_plot_mark *marks;     /* faults' starts and ends */
 } plot_writer;
+
+/* Each fault's start and end, marked where its robot truly is. */
+static int plot_event(void *ctx, sim_instance *s, const sim_event *ev, char *err, size_t errlen)
+{
+    plot_writer *pw = ctx;
+    if (strcmp(ev->kind, "fault") || ev->robot < 0)
+        return 0;
+    if (pw->nmarks == pw->capmarks) {
+        int cap = pw->capmarks ? 2 * pw->capmarks : 16;
+        sim_plot_mark *m = realloc(pw->marks, sizeof *m * (size_t)cap);
+        if (!m) {
+            snprintf(err, errlen, "out of memory for the path plot");
+            return -1;
+        }
+        pw->marks = m;
+        pw->capmarks = cap;
+    }
+    sim_truth tr;
+    sim_robot_truth(s, ev->robot, &tr);
+    pw->marks[pw->nmarks++] = (sim_plot_mark){.robot = ev->robot, .x = tr.state.x,
+                                              .y = tr.state.y,
+                                              .start = !strncmp(ev->detail, "start", 5)};
+    return 0;
+}
 
 static int plot_sample(void *ctx, sim_instance *s, char *err, size_t errlen)
 {
@@ -354,7 +384,8 @@ static int plot_close(void *ctx, sim_instance *s, char *err, size_t errlen)
         names[i] = w->robots[i].name;
     /* Closed before its first sample: empty paths. */
     int rc = sim_plot_paths(pw->path, w, n, names, empty ? empty : pw->truth,
-                            empty ? empty : pw->est, empty ? empty : pw->cmd, err, errlen);
+                            empty ? empty : pw->est, empty ? empty : pw->cmd, pw->nmarks,
+                            pw->marks, err, errlen);
     free(empty);
     free(names);
     return rc ? -1 : 0;
@@ -371,6 +402,7 @@ static void plot_free(void *ctx)
     free(pw->truth);
     free(pw->est);
     free(pw->cmd);
+    free(pw->marks);
     free(pw);
 }
 
@@ -387,7 +419,7 @@ sim_writer *sim_writer_plot(const char *path, double rate, char *err, size_t err
     }
     snprintf(pw->path, sizeof pw->path, "%s", path);
     sim_writer_def d = {.name = "path.png", .ctx = pw, .rate = rate, .on_sample = plot_sample,
-                        .on_close = plot_close, .on_free = plot_free};
+                        .on_event = plot_event, .on_close = plot_close, .on_free = plot_free};
     sim_writer *wr = sim_writer_create(&d);
     if (!wr) {
         snprintf(err, errlen, "out of memory");
@@ -482,7 +514,8 @@ static void frames_free(void *ctx)
 sim_frames_def sim_frames_default_def(void)
 {
     return (sim_frames_def){.dir = NULL, .rate = 10, .width = 640, .height = 480,
-                            .view = "top", .robot = 0, .gl = "osmesa", .has_eye = false};
+                            .view = "top", .robot = 0, .gl = "osmesa", .has_eye = false,
+                            .overlay = true, .overlay_at = "top_left", .sensors = true};
 }
 
 sim_writer *sim_writer_frames(const sim_frames_def *def, const world_db *w, char *err,
@@ -519,6 +552,19 @@ sim_writer *sim_writer_frames(const sim_frames_def *def, const world_db *w, char
         memcpy(fw->view.eye, def->eye, sizeof fw->view.eye);
         memcpy(fw->view.target, def->target, sizeof fw->view.target);
     }
+    fw->view.overlay = def->overlay;
+    fw->view.sensors = def->sensors;
+    if (render_corner_parse(def->overlay_at ? def->overlay_at : "top_left",
+                            &fw->view.overlay_corner)) {
+        snprintf(err, errlen, "frames: unknown overlay corner '%s'", def->overlay_at);
+        goto fail;
+    }
+    for (int i = 0; i < def->nsensor_patterns; i++)
+        if (render_view_add_sensor_pattern(&fw->view, def->sensor_patterns[i])) {
+            snprintf(err, errlen, "frames: sensor pattern '%s': at most %d of %d characters",
+                     def->sensor_patterns[i], RENDER_SENSOR_PATTERNS, WORLD_NAME_MAX - 1);
+            goto fail;
+        }
     render_sequence_def sd = render_sequence_default_def();
     sd.queue = render_sequence_queue_for(rd.width, rd.height);
     if (!(fw->seq = render_sequence_create(&sd, err, errlen)))

@@ -5,6 +5,8 @@ pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 set(MARIE_TEST_LIBS_world marie_world_static)
 set(MARIE_TEST_LIBS_mesh marie_world_static)
 set(MARIE_TEST_LIBS_plant marie_plant_static)
+set(MARIE_TEST_LIBS_tyre marie_plant_static)
+set(MARIE_TEST_LIBS_bumper marie_plant_static)
 set(MARIE_TEST_LIBS_pmc marie_sim_static)
 set(MARIE_TEST_LIBS_vcart marie_sim_static)
 set(MARIE_TEST_LIBS_sensors marie_sensors_static)
@@ -14,8 +16,10 @@ set(MARIE_TEST_LIBS_render marie_render_static)
 # (sim/CMakeLists.txt, marie_plugin_host).
 set(MARIE_TEST_LIBS_run marie_plugin_host)
 set(MARIE_TEST_LIBS_sim marie_sim_static)
+set(MARIE_TEST_LIBS_fault marie_sim_static)
+set(MARIE_TEST_LIBS_set marie_sim_static)
 
-foreach(mod world mesh plant pmc vcart sensors sonar render run sim)
+foreach(mod world mesh plant tyre bumper pmc vcart sensors sonar render run sim fault set)
   set(exe test_${mod})
   add_executable(${exe} ${exe}.c support.c)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -51,6 +55,13 @@ target_compile_definitions(test_run PRIVATE MARIE_PLUGIN_DIR="$<TARGET_FILE_DIR:
 # The fuzz targets: their inputs replayed in every build, and short libFuzzer
 # runs in a clang tree of their own (tests/fuzz/CMakeLists.txt).
 add_subdirectory(fuzz)
+
+# The Python client and its modules (tests/python/CMakeLists.txt).
+add_subdirectory(python)
+
+# `marie repl`: scripts, `read` against `marie sense`, a pseudo-terminal
+# session (tests/repl/CMakeLists.txt).
+add_subdirectory(repl)
 
 # The layering rules of docs/architecture.md ("Layers and includes") over
 # every #include of the tree, and over planted violations, which the check
@@ -108,3 +119,46 @@ add_test(NAME test_examples COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/examples/run.
 set_tests_properties(test_examples PROPERTIES TIMEOUT 600
   ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0"
   ENVIRONMENT_MODIFICATION "MARIE_PATH=unset:")
+
+# `marie sweep` on every engine (tests/sweep/run.sh): the same four runs
+# with --jobs 1 and 2, through --list and GNU parallel, and as two shards,
+# giving the same results.csv; a failed run in its row; an interrupted sweep
+# resumed; bad input refused before any run (docs/sweep.md).
+add_test(NAME test_sweep COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep/run.sh
+         $<TARGET_FILE:marie> ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_sweep PROPERTIES TIMEOUT 300
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+
+# The module server (docs/protocol.md; tests/test_serve.c): `marie run` of
+# scenarios whose modules are programs built here, against the C client
+# (tests/serve/drive_module.c, the example examples/trajectory_module/) or
+# over libzmq directly, to send what the client never would
+# (tests/serve/raw_module.c).
+add_executable(serve_drive_module serve/drive_module.c)
+add_executable(serve_traj_module ${PROJECT_SOURCE_DIR}/examples/trajectory_module/trajectory_module.c)
+foreach(t serve_drive_module serve_traj_module)
+  target_compile_options(${t} PRIVATE ${MARIE_WARNINGS})
+  target_link_libraries(${t} PRIVATE marie_client_static ${MATH_LIBRARY})
+endforeach()
+add_executable(serve_raw_module serve/raw_module.c)
+target_compile_options(serve_raw_module PRIVATE ${MARIE_WARNINGS})
+target_link_libraries(serve_raw_module PRIVATE PkgConfig::ZMQ)
+add_executable(test_serve test_serve.c support.c)
+target_include_directories(test_serve PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(test_serve PRIVATE ${MARIE_WARNINGS})
+target_link_libraries(test_serve PRIVATE marie_sim_static PkgConfig::CMOCKA PkgConfig::JANSSON
+                      ${MATH_LIBRARY})
+target_compile_definitions(test_serve PRIVATE
+  MARIE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" MARIE_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  MARIE_EXE="$<TARGET_FILE:marie>" DRIVE_MODULE="$<TARGET_FILE:serve_drive_module>"
+  RAW_MODULE="$<TARGET_FILE:serve_raw_module>" TRAJ_MODULE="$<TARGET_FILE:serve_traj_module>")
+add_dependencies(test_serve marie serve_drive_module serve_raw_module serve_traj_module)
+add_test(NAME test_serve COMMAND test_serve WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(test_serve PROPERTIES TIMEOUT 600 ENVIRONMENT
+  "CMOCKA_MESSAGE_OUTPUT=stdout;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0"
+  ENVIRONMENT_MODIFICATION "MARIE_PATH=unset:")
+# `marie study` on docs/study.md's worked example against a run by hand.
+add_test(NAME test_study COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep/study.sh
+         $<TARGET_FILE:marie> ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_study PROPERTIES TIMEOUT 300
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")

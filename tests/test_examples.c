@@ -6,7 +6,8 @@
  *   test_examples OUT
  *
  * OUT/trajectory, OUT/pmc_direct, OUT/sbc1 .. OUT/sbc3 (seeds 1 to 3),
- * OUT/sbc1_again (seed 1 once more) and OUT/sbc_off (seed 1, avoidance off)
+ * OUT/sbc1_again (seed 1 once more), OUT/sbc_off (seed 1, avoidance off) and
+ * OUT/sbc_dropout (seed 1, the ring's five forward transducers dropped out)
  * are output folders of `marie run`; OUT/hall_boxes_S.yaml the world of seed
  * S. Ground truth is log.csv's x, y, theta (the robot frame: the rear axle's
  * midpoint); every figure is printed, pass or fail.
@@ -374,6 +375,32 @@ static void sbc_off_hits_something(void **state)
     free(ev);
 }
 
+/* Seed 1 with the five forward transducers dropped out (docs/faults.md):
+   the SBC sees what is ahead late, by the side transducers only, and comes
+   closer to the boxes than with the whole ring. */
+static void sbc_dropout_comes_closer(void **state)
+{
+    (void)state;
+    char path[4096], err[4096];
+    snprintf(path, sizeof path, "%s/hall_boxes_1.yaml", out_dir);
+    world_db w;
+    if (world_load(path, &w, err, sizeof err))
+        fail_msg("%s", err);
+    double whole, dropped, driven, at = 0, at_dropped = 0;
+    sbc_figures("sbc1", &w, &whole, &driven, &at);
+    sbc_figures("sbc_dropout", &w, &dropped, &driven, &at_dropped);
+    int nev;
+    event *ev = read_events("sbc_dropout", &nev);
+    assert_non_null(ev);
+    printf("sbc seed 1, forward sonars dropped: closest %.3f m (t = %.2f s), %d bumper "
+           "events, %d fault events; whole ring: closest %.3f m\n", dropped, at_dropped,
+           count_kind(ev, nev, "bumper"), count_kind(ev, nev, "fault"), whole);
+    assert_int_equal(count_kind(ev, nev, "fault"), 5);
+    assert_true(dropped < whole);
+    free(ev);
+    world_free(&w);
+}
+
 /* Runs of one seed give the same bytes. */
 static void sbc_same_seed_same_bytes(void **state)
 {
@@ -454,6 +481,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(trajectory_passes_every_waypoint),
         cmocka_unit_test(sbc_never_touches),
         cmocka_unit_test(sbc_off_hits_something),
+        cmocka_unit_test(sbc_dropout_comes_closer),
         cmocka_unit_test(sbc_same_seed_same_bytes),
         cmocka_unit_test(pmc_direct_lands_exactly),
     };

@@ -207,6 +207,51 @@ static void test_breakaway(void **state)
     world_free(&w);
 }
 
+/*
+ * A jam (plant_set_brake): both drives at full output, whose stall torque at
+ * the wheel is Kt G eff V / R. A jam of 1.1 times it holds the cart still,
+ * encoders and all; one of half of it lets the other cart go; released, the
+ * held cart goes too. The steering jammed does not turn at full output.
+ */
+static void test_brake(void **state)
+{
+    (void)state;
+    world_db w;
+    world_flat(&w, 2, 1.0);
+    const world_motor_def *m = &w.types[0].drive_motor;
+    double stall = m->torque_constant * m->gear_ratio * m->gear_efficiency * m->supply_voltage /
+                   m->resistance;
+    plant_def def = plant_default_def();
+    plant_world *p = plant_new(&w, &def);
+    assert_int_equal(plant_set_brake(p, 0, WORLD_AXIS_LEFT, NAN), -1);
+    assert_int_equal(plant_set_brake(p, 0, WORLD_AXIS_LEFT, -1), -1);
+    for (int a = 0; a < 2; a++) {
+        assert_int_equal(plant_set_brake(p, 0, a, 1.1 * stall), 0);
+        assert_int_equal(plant_set_brake(p, 1, a, 0.5 * stall), 0);
+    }
+    assert_int_equal(plant_set_brake(p, 0, WORLD_AXIS_STEER, 1e6), 0);
+    assert_int_equal(plant_set_output(p, 0, WORLD_AXIS_STEER, 1.0), 0);
+    plant_robot_state a0 = state_of(p, 0), b0 = state_of(p, 1);
+    drive(p, 0, 1.0);
+    drive(p, 1, 1.0);
+    run(p, 1.0);
+    plant_robot_state a = state_of(p, 0), b = state_of(p, 1);
+    assert_true(hypot(a.x - a0.x, a.y - a0.y) < 1e-3);
+    for (int k = 0; k < WORLD_AXES; k++)
+        assert_int_equal(a.encoder[k], a0.encoder[k]);
+    assert_true(fabs(a.wheel_speed[PLANT_WHEEL_RL]) < 1e-9);
+    assert_true(fabs(a.steer_left - a0.steer_left) < 1e-9);
+    assert_true(b.x - b0.x > 0.1);
+    for (int k = 0; k < WORLD_AXES; k++)
+        assert_int_equal(plant_set_brake(p, 0, k, 0), 0);
+    run(p, 1.0);
+    plant_robot_state c = state_of(p, 0);
+    assert_true(c.x - a.x > 0.1);
+    assert_true(fabs(c.steer_left - a0.steer_left) > 0.05);
+    plant_destroy(p);
+    world_free(&w);
+}
+
 /* The inner and outer front wheel angles follow the closed-form four-bar. */
 static void test_steering_linkage(void **state)
 {
@@ -1035,6 +1080,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_steady_speed),
         cmocka_unit_test(test_breakaway),
+        cmocka_unit_test(test_brake),
         cmocka_unit_test(test_steering_linkage),
         cmocka_unit_test(test_steering_motor_speed),
         cmocka_unit_test(test_turning_radius),

@@ -836,6 +836,53 @@ static void test_reset(void **state)
     rig_free(&r);
 }
 
+/* A board that refuses the host's commands on one axis (a fault): every
+   command to it fails with PMC_E_STATE and the command-error bit and changes
+   nothing else, reports are answered, the other axes obey; released, it
+   takes commands again. */
+static void test_refuse_commands(void **state)
+{
+    (void)state;
+    rig r;
+    rig_init(&r, false);
+    rig_configure(&r, true);
+    const double tpm = ticks_per_m(&r);
+    pmc_trajectory t = {.mode = PMC_MODE_VELOCITY, .acceleration = 0.5 * tpm, .velocity = 0.3 * tpm};
+    pmc_sim_refuse_commands(r.board, 1u << 1);
+    pmc_sim_registers before;
+    regs_into(&r, 1, &before);
+    pmc_filter f = {.kp = 10, .derivative_interval = 256e-6};
+    assert_int_equal(pmc_set_filter(r.board, 1, &f), PMC_E_STATE);
+    assert_int_equal(pmc_load_trajectory(r.board, 1, &t), PMC_E_STATE);
+    assert_int_equal(pmc_define_home(r.board, 1), PMC_E_STATE);
+    assert_int_equal(pmc_stop(r.board, 1, PMC_STOP_ABRUPT), PMC_E_STATE);
+    assert_int_equal(pmc_set_breakpoint(r.board, 1, 100, false), PMC_E_STATE);
+    assert_int_equal(pmc_set_position_error_limit(r.board, 1, 100, false), PMC_E_STATE);
+    assert_int_equal(pmc_set_index_position(r.board, 1), PMC_E_STATE);
+    assert_int_equal(pmc_reset_status(r.board, 1, PMC_ST_COMMAND_ERROR), PMC_E_STATE);
+    pmc_sim_registers g;
+    regs_into(&r, 1, &g);
+    assert_int_equal(g.status, before.status | PMC_ST_COMMAND_ERROR);
+    assert_int_equal(g.kp, before.kp);
+    int32_t pos;
+    assert_int_equal(pmc_read_position(r.board, 1, &pos), PMC_OK);
+    /* A start naming the refused axis is refused whole; the other axis alone runs. */
+    assert_int_equal(pmc_load_trajectory(r.board, 0, &t), PMC_OK);
+    assert_int_equal(pmc_start(r.board, 3u), PMC_E_STATE);
+    assert_false(regs(&r, 0).running);
+    assert_int_equal(pmc_start(r.board, 1u), PMC_OK);
+    rig_run(&r, 0.5);
+    assert_true(regs(&r, 0).actual_position > 0);
+    assert_false(regs(&r, 1).running);
+    /* A reset keeps the wiring's fault; released, the axis takes commands. */
+    pmc_sim_reset(r.board);
+    assert_int_equal(pmc_set_filter(r.board, 1, &f), PMC_E_STATE);
+    pmc_sim_refuse_commands(r.board, 0);
+    assert_int_equal(pmc_set_filter(r.board, 1, &f), PMC_OK);
+    assert_int_equal(regs(&r, 1).kp, 10);
+    rig_free(&r);
+}
+
 /* --- stops, define home ------------------------------------------------------- */
 
 /* Both drives at 0.3 m/s, straight ahead. */
@@ -1255,6 +1302,7 @@ int main(void)
         cmocka_unit_test(test_stops),
         cmocka_unit_test(test_define_home),
         cmocka_unit_test(test_index_pulse),
+        cmocka_unit_test(test_refuse_commands),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_snapshot_mid_move),
         cmocka_unit_test(test_snapshot_refused),

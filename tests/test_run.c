@@ -1829,11 +1829,75 @@ static void test_full_disk(void **state)
     }
 }
 
+/* The first frame of a scenario in dir: its pixels differ from another's? */
+static bool frames_differ(const char *a, const char *b)
+{
+    char cmd[9000];
+    snprintf(cmd, sizeof cmd, "cmp -s '%s/frames/000000.png' '%s/frames/000000.png'", a, b);
+    int st = system(cmd);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) <= 1);
+    return WEXITSTATUS(st) == 1;
+}
+
+/*
+ * frames.sensors and frames.overlay: `sensors: false` and a list of names
+ * are taken (and draw what they say), a name that matches no sensor and a
+ * corner that is none are located errors; `marie help CMD` is `marie CMD
+ * --help`; `marie bench --only` refuses a part it does not have.
+ */
+#define AT(name) (snprintf(path, sizeof path, "%s/%s", dir, name), path)
+static void test_frame_switches_and_small_things(void **state)
+{
+    (void)state;
+    char dir[4096], path[4300], out[3][4300], text[16384];
+    gate_dir(dir, sizeof dir, "frame_switches");
+    static const char *const frames[3] = {
+        "{rate: 5, size: [64, 48], view: top}",
+        "{rate: 5, size: [64, 48], view: top, sensors: false, overlay: false}",
+        "{rate: 5, size: [64, 48], view: top, sensors: [laser, 'sonar*'], overlay: bottom_right}",
+    };
+    for (int k = 0; k < 3; k++) {
+        char name[32], scen[1024];
+        snprintf(name, sizeof name, "frames_%d.yaml", k);
+        snprintf(scen, sizeof scen, "world: %srender_world.yaml\nduration: 0.2\n"
+                 "sensors: {log: false}\nframes: %s\n", FIX, frames[k]);
+        put_text(dir, name, scen);
+        snprintf(out[k], sizeof out[k], "%s/out_%d", dir, k);
+        char err[4096];
+        assert_int_equal(run_marie(err, sizeof err, "run", AT(name), "--out", out[k], NULL), 0);
+    }
+    assert_true(frames_differ(out[0], out[1]));
+    assert_true(frames_differ(out[0], out[2]));
+    assert_true(frames_differ(out[1], out[2]));
+    put_text(dir, "bad_pattern.yaml", "world: " FIX "render_world.yaml\nduration: 0.2\n"
+             "frames: {sensors: [laser, lazer]}\n");
+    expect_located("check", AT("bad_pattern.yaml"), NULL, 3, 27, NULL,
+                   "'lazer' matches no sensor of any robot");
+    put_text(dir, "bad_corner.yaml", "world: " FIX "render_world.yaml\nduration: 0.2\n"
+             "frames: {overlay: middle}\n");
+    expect_located("check", AT("bad_corner.yaml"), NULL, 3, 19, NULL,
+                   "'overlay' is true, false or a corner");
+    put_text(dir, "bad_list.yaml", "world: " FIX "render_world.yaml\nduration: 0.2\n"
+             "frames: {sensors: []}\n");
+    expect_located("check", AT("bad_list.yaml"), NULL, 3, 19, NULL, "'sensors' lists 0 names");
+
+    char help[16384];
+    assert_int_equal(run_marie_out(text, sizeof text, "help", "run", NULL), 0);
+    assert_int_equal(run_marie_out(help, sizeof help, "run", "--help", NULL), 0);
+    assert_string_equal(text, help);
+    assert_int_equal(run_marie_out(text, sizeof text, "help", "nope", NULL), 2);
+    assert_non_null(strstr(text, "unknown command 'nope'"));
+    assert_int_equal(run_marie_out(text, sizeof text, "bench", "--only", "plant,nope", NULL), 2);
+    assert_non_null(strstr(text, "--only: unknown part 'nope'"));
+}
+#undef AT
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_format_fixed),
         cmocka_unit_test(test_input_reproducers),
+        cmocka_unit_test(test_frame_switches_and_small_things),
         cmocka_unit_test(test_limit_reproducers),
         cmocka_unit_test(test_script_limits),
         cmocka_unit_test(test_bad_scenarios),

@@ -38,6 +38,13 @@ typedef struct bench_report {
     double peak_rss_mb;            /* peak resident memory of the process */
     double api_step_overhead;      /* CPU time stepping through sim_step() over the
                                       instance's own loop (sim_advance_to per 50 ms) */
+    double sweep_overhead;         /* a sweep's time per 1-second run over a lone
+                                      `marie run` of it, minus 1 */
+    double sweep_jobs_speedup;     /* runs per hour of --jobs 2 over --jobs 1 */
+    double sweep_run_s;            /* simulated seconds of each run of those figures */
+    double serve_python_rtf;       /* reference scenario driven by a 10 Hz Python module */
+    double serve_roundtrip_us;     /* one lockstep exchange with a C module over ipc:// */
+    double serve_zmq_floor_us;     /* a bare libzmq round trip over ipc://, the same run */
 } bench_report;
 
 /* Clock in seconds (CLOCK_MONOTONIC). */
@@ -52,5 +59,8 @@ int bench_sensors(bench_report *r); /* laser_* */
 int bench_sonar(bench_report *r);   /* sonar_* */
 int bench_render(bench_report *r);  /* render_*, png_* */
 int bench_scenario(bench_report *r);/* scenario_* */
+int bench_sweep(bench_report *r);   /* sweep_* */
+int bench_serve_py(bench_report *r);/* serve_python_rtf (bench_serve_py.c) */
+int bench_serve(bench_report *r);   /* serve_roundtrip_us (bench_serve.c) */
 
 #endif

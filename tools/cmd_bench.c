@@ -43,6 +43,12 @@ static const figure figures[] = {
     F(scenario_rtf_frames, "reference scenario, 640x480 frames 10 Hz", "x real time", ">= 20"),
     F(peak_rss_mb, "reference scenario peak memory", "MB", "< 100"),
     F(api_step_overhead, "API stepping / internal loop (CPU time)", "ratio", "<= 1.05"),
+    F(sweep_overhead, "sweep overhead per 1-second run", "fraction", "<= 0.05"),
+    F(sweep_jobs_speedup, "sweep --jobs 2 over --jobs 1", "x runs/hour", ">= 1.8"),
+    F(sweep_run_s, "sweep figures: simulated time of a run", "s", "1 s of wall"),
+    F(serve_python_rtf, "reference scenario, 10 Hz Python module", "x real time", ">= 50"),
+    F(serve_roundtrip_us, "lockstep exchange with a C module, ipc://", "us", "<= 50"),
+    F(serve_zmq_floor_us, "bare libzmq round trip, ipc:// (the floor)", "us", ""),
 };
 #define NFIGURES (sizeof figures / sizeof figures[0])
 
@@ -67,7 +73,10 @@ static void help(FILE *f)
             "  --world FILE  world to measure the sensors and frames in (default: hall.yaml\n"
             "                from the first folder of MARIE_PATH that has it, else from the\n"
             "                data folder, PREFIX/share/marie/worlds)\n"
-            "  --only LIST   comma-separated subset of plant,sensors,sonar,render,scenario\n");
+            "  --only LIST   comma-separated subset of plant,sensors,sonar,render,scenario,\n"
+            "                sweep,serve_py,serve (serve_py: a python3 that imports zmq and\n"
+            "                marie, $MARIE_PYTHON or the first on PATH; skipped with a note if\n"
+            "                none; serve: marie-bench-module, built and installed with marie)\n");
 }
 
 static bool wanted(const char *only, const char *name)
@@ -134,11 +143,30 @@ int cmd_bench(int argc, char **argv)
         const char *name;
         int (*fn)(bench_report *);
     } parts[] = {
-        {"scenario", bench_scenario}, {"plant", bench_plant}, {"sensors", bench_sensors},
-        {"sonar", bench_sonar}, {"render", bench_render},
+        {"scenario", bench_scenario}, {"serve_py", bench_serve_py},
+        {"serve", bench_serve},
+        {"plant", bench_plant}, {"sensors", bench_sensors},
+        {"sonar", bench_sonar}, {"render", bench_render}, {"sweep", bench_sweep},
     };
+    enum { NPARTS = sizeof parts / sizeof parts[0] };
+    /* Every name of --only must be a part: a misspelt one measures nothing. */
+    for (const char *p = only; p && *p;) {
+        size_t n = strcspn(p, ",");
+        bool known = false;
+        for (size_t i = 0; i < NPARTS && !known; i++)
+            known = strlen(parts[i].name) == n && !strncmp(p, parts[i].name, n);
+        if (!known) {
+            fprintf(stderr, "marie bench: --only: unknown part '%.*s' (expected a comma-separated "
+                            "list of:", (int)n, p);
+            for (size_t i = 0; i < NPARTS; i++)
+                fprintf(stderr, "%s %s", i ? "," : "", parts[i].name);
+            fprintf(stderr, ")\n");
+            return 2;
+        }
+        p += n + (p[n] == ',');
+    }
     int failures = 0;
-    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++) {
+    for (size_t i = 0; i < NPARTS; i++) {
         if (!wanted(only, parts[i].name))
             continue;
         if (!json)
@@ -168,6 +196,9 @@ int cmd_bench(int argc, char **argv)
         isfinite(sr) ? printf("%.6g", sr) : printf("null");
         printf(", \"render_ratio_640\": ");
         isfinite(fr) ? printf("%.6g", fr) : printf("null");
+        double zr = r.serve_roundtrip_us / r.serve_zmq_floor_us;
+        printf(", \"serve_ratio_zmq\": ");
+        isfinite(zr) ? printf("%.6g", zr) : printf("null");
         printf("}\n");
     } else {
         printf("%-44s %14s  %-14s %s\n", "figure", "value", "unit", "target");
@@ -184,6 +215,7 @@ int cmd_bench(int argc, char **argv)
         printf("  laser layer / bare Embree       %.3g\n", r.laser_rays_per_s / r.laser_bare_rays_per_s);
         printf("  sonar model / bare Embree       %.3g\n", r.sonar_rays_per_s / r.sonar_bare_rays_per_s);
         printf("  frames 640x480 / bare baseline  %.3g\n", r.render_fps_640 / r.render_bare_fps_640);
+        printf("  serve exchange / bare libzmq    %.3g\n", r.serve_roundtrip_us / r.serve_zmq_floor_us);
     }
     return failures ? 3 : 0;
 }

@@ -9,7 +9,6 @@
 
 #include "sim.h"
 #include "world.h"
-#include "yaml_doc.h"
 #include "cmd_priv.h"
 
 static void check_usage(FILE *f)
@@ -75,18 +74,6 @@ static void print_summary(const world_db *w, const world_mesh *m)
     printf("sensors: %d on all robots\n", nsensors);
 }
 
-/* True when the file is a YAML mapping with a top-level `world:` key. */
-static bool is_scenario(const char *path)
-{
-    char err[2048];
-    yaml_doc doc;
-    if (yaml_load_file(&doc, path, err, sizeof err))
-        return false; /* the world loader reports the problem */
-    bool yes = doc.root && doc.root->kind == YAML_MAP && yaml_get(doc.root, "world");
-    yaml_doc_free(&doc);
-    return yes;
-}
-
 static const char *trigger_word(sim_trigger on)
 {
     return on == SIM_ON_TIME ? "at" : on == SIM_ON_AFTER ? "after" : "on";
@@ -112,6 +99,18 @@ static void print_scenario(const sim_scenario *sc, const world_db *w)
                trigger_word(SIM_ON_TIME), count[1], trigger_word(SIM_ON_BUMPER), count[2],
                trigger_word(SIM_ON_AFTER), r->nplugins, r->nplugins == 1 ? "" : "s");
         nplugins += r->nplugins;
+    }
+    if (!sc->nfaults)
+        printf("faults: none\n");
+    else
+        printf("faults: %d (docs/faults.md)\n", sc->nfaults);
+    for (int k = 0; k < sc->nfaults; k++) {
+        const sim_fault_def *f = &sc->faults[k];
+        char until[64] = "for ever";
+        if (f->until < 1e300)
+            snprintf(until, sizeof until, "until %g s", f->until);
+        printf("  %s: %s on %s of robot %s, from %g s %s\n", f->name,
+               sim_fault_kind_name(f->kind), f->target, f->robot_name, f->at, until);
     }
     if (!nplugins) {
         printf("plugins: none\n");
@@ -150,8 +149,10 @@ static int check_scenario(const char *path, int quiet)
         sim_scenario_check_plugins(&sc, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
     } else {
-        if (!quiet)
+        if (!quiet) {
             print_scenario(&sc, &w);
+            cmd_print_modules(&sc, &w);
+        }
         rc = 0;
     }
     world_mesh_free(&m);
@@ -186,7 +187,7 @@ int cmd_check(int argc, char **argv)
         check_usage(stderr);
         return 2;
     }
-    if (is_scenario(path))
+    if (cmd_is_scenario(path))
         return check_scenario(path, quiet);
     char err[2048];
     world_db w;

@@ -1,7 +1,7 @@
 /*
  * cmd_common.c - what the subcommands share: --place (one parser, and one
- * check of where the robots then stand) and the clock and poses of
- * `marie bench`.
+ * check of where the robots then stand), telling a scenario from a world,
+ * and the clock and poses of `marie bench`.
  */
 #include <errno.h>
 #include <math.h>
@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include "world.h"
+#include "yaml_doc.h"
 #include "bench_priv.h"
 #include "cmd_priv.h"
 
@@ -117,4 +118,15 @@ void bench_ray_poses(const world_db *w, int n, double *x, double *y, double *yaw
         y[k] = w->robots[0].y;
         yaw[k] = w->robots[0].yaw + 2.0 * M_PI * k / n;
     }
+}
+
+bool cmd_is_scenario(const char *path)
+{
+    char err[2048];
+    yaml_doc doc;
+    if (yaml_load_file(&doc, path, err, sizeof err))
+        return false; /* the world loader reports the problem */
+    bool yes = doc.root && doc.root->kind == YAML_MAP && yaml_get(doc.root, "world");
+    yaml_doc_free(&doc);
+    return yes;
 }

@@ -4,13 +4,13 @@
  * sensor of every robot once at t = 0 and prints the readings.
  */
 #include <errno.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "sensors.h"
 #include "cmd_priv.h"
+#include "reading_priv.h"
 
 static void sense_usage(FILE *f)
 {
@@ -28,99 +28,28 @@ static void sense_usage(FILE *f)
             "floor, inside an obstacle or on another robot, 3 runtime failure.\n");
 }
 
-static void print_num(double v, const char *unit)
+/* Prints every reading, in words or as one JSON array. 0, or 3 when out of memory. */
+static int print_readings(const world_db *w, const sensors_sim *ss, bool json)
 {
-    if (isfinite(v))
-        printf("%.6g %s", v, unit);
-    else
-        printf("none");
-}
-
-/* One reading in words, on one line (the laser's beams on a second). */
-static void print_text(const world_db *w, const sensors_scene *scene, const sensors_reading *r)
-{
-    const world_robot_type *t = &w->types[w->robots[r->robot].type];
-    printf("%s/%s (%s) at x %.6g m, y %.6g m, z %.6g m, yaw %.6g rad: ",
-           w->robots[r->robot].name, t->sensors[r->sensor].name, world_sensor_kind_name(r->kind),
-           r->mount[0], r->mount[1], r->mount[2], r->mount[3]);
-    switch (r->kind) {
-    case WORLD_SENSOR_IDEAL:
-        printf("range ");
-        print_num(r->range, "m");
-        printf("\n");
-        break;
-    case WORLD_SENSOR_SONAR:
-        printf("range ");
-        print_num(r->range, "m");
-        printf(", %d echo%s\n", r->nechoes, r->nechoes == 1 ? "" : "es");
-        break;
-    case WORLD_SENSOR_LASER: {
-        int nret = 0, nearest = -1;
-        for (int i = 0; i < r->nbeams; i++)
-            if (isfinite(r->ranges[i])) {
-                nret++;
-                if (nearest < 0 || r->ranges[i] < r->ranges[nearest])
-                    nearest = i;
-            }
-        printf("%d beams, %d returns", r->nbeams, nret);
-        if (nearest >= 0)
-            printf(", nearest %.6g m at %.6g rad", r->ranges[nearest], r->angles[nearest]);
-        printf("\n  ranges (m, - for no return):");
-        for (int i = 0; i < r->nbeams; i++)
-            isfinite(r->ranges[i]) ? printf(" %.4g", r->ranges[i]) : printf(" -");
-        printf("\n");
-        break;
-    }
-    case WORLD_SENSOR_COLLISION:
-        if (!r->contact)
-            printf("no contact\n");
-        else if (r->contact_obstacle >= 0 || r->contact_robot >= 0)
-            printf("contact with %s\n",
-                   sensors_surface_name(scene, r->contact_obstacle, r->contact_robot));
-        else
-            printf("contact\n");
-        break;
-    case WORLD_SENSOR_GRIDLINE:
-        if (r->on_line)
-            printf("on line %d of family %d, offset %.6g m", r->line, r->line_family, r->offset);
-        else
-            printf("no line");
-        printf(", %d crossing%s\n", r->crossings, r->crossings == 1 ? "" : "s");
-        break;
-    case WORLD_SENSOR_TRANSPONDER:
-        if (r->found)
-            printf("transponder %d at x %.6g m, y %.6g m (robot frame)\n", r->id, r->rel_x,
-                   r->rel_y);
-        else
-            printf("no transponder in range\n");
-        break;
-    default:
-        printf("\n");
-        break;
-    }
-}
-
-/* Prints every reading as one JSON array. 0, or 3 when out of memory. */
-static int print_json(const world_db *w, const sensors_sim *ss)
-{
-    size_t cap = 0;
-    char *buf = NULL;
-    printf("[");
-    bool first = true;
+    int n = 0;
+    for (int r = 0; r < w->nrobots; r++)
+        n += w->types[w->robots[r].type].nsensors;
+    const sensors_reading **all = malloc(sizeof *all * (size_t)(n > 0 ? n : 1));
+    if (!all)
+        return 3;
+    n = 0;
     for (int r = 0; r < w->nrobots; r++) {
-        for (int j = 0; j < w->types[w->robots[r].type].nsensors; j++) {
-            const sensors_reading *rd = sensors_get(ss, r, j);
-            if (sensors_reading_json_grow(ss, rd, true, &buf, &cap) < 0) {
-                free(buf);
-                return 3;
-            }
-            printf("%s\n%s", first ? "" : ",", buf);
-            first = false;
+        const world_robot_type *t = &w->types[w->robots[r].type];
+        for (int j = 0; j < t->nsensors; j++) {
+            all[n] = sensors_get(ss, r, j);
+            if (!json)
+                reading_print_text(stdout, w, t->sensors[j].name, all[n]);
+            n++;
         }
     }
-    printf("\n]\n");
-    free(buf);
-    return 0;
+    int rc = json && reading_print_json(stdout, ss, n, all) ? 3 : 0;
+    free(all);
+    return rc;
 }
 
 int cmd_sense(int argc, char **argv)
@@ -200,15 +129,9 @@ int cmd_sense(int argc, char **argv)
         return 3;
     }
     sensors_sample_all(ss, 0.0);
-    if (json) {
-        rc = print_json(&w, ss);
-        if (rc)
-            fprintf(stderr, "marie sense: out of memory writing JSON\n");
-    } else {
-        for (int r = 0; r < w.nrobots; r++)
-            for (int j = 0; j < w.types[w.robots[r].type].nsensors; j++)
-                print_text(&w, scene, sensors_get(ss, r, j));
-    }
+    rc = print_readings(&w, ss, json);
+    if (rc)
+        fprintf(stderr, "marie sense: out of memory\n");
     sensors_sim_destroy(ss);
     sensors_scene_destroy(scene);
     world_free(&w);

@@ -21,6 +21,10 @@ static const command commands[] = {
     {"render", cmd_render, "render one frame of a world to PNG"},
     {"diff", cmd_diff, "compare two PNG images, for CI"},
     {"bench", cmd_bench, "measure the speed of every layer in one run"},
+    {"serve", cmd_serve, "run a scenario in lockstep with its modules (docs/protocol.md)"},
+    {"sweep", cmd_sweep, "run a scenario over a grid or a random design of overrides"},
+    {"study", cmd_study, "the control model against the plant: discrepancies, drift, report"},
+    {"repl", cmd_repl, "an interactive session on a world or scenario, or a script of one"},
 };
 
 static void usage(FILE *f)
@@ -30,13 +34,24 @@ static void usage(FILE *f)
                "Commands:\n");
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(f, "  %-8s %s\n", commands[i].name, commands[i].summary);
-    fprintf(f, "\nRun 'marie COMMAND --help' for the options of a command.\n"
+    fprintf(f, "\nRun 'marie help COMMAND' or 'marie COMMAND --help' for the options of a command.\n"
                "Exit status: 0 success, 1 negative result, 2 bad input, 3 runtime failure.\n");
 }
 
 int main(int argc, char **argv)
 {
     if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "help") && argc > 2) {
+        /* `marie help CMD` is `marie CMD --help`. */
+        for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+            if (!strcmp(argv[2], commands[i].name)) {
+                char *args[] = {argv[2], "--help", NULL};
+                return commands[i].run(2, args);
+            }
+        fprintf(stderr, "marie help: unknown command '%s'\n", argv[2]);
         usage(stderr);
         return 2;
     }

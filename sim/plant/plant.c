@@ -35,7 +35,8 @@ plant_override plant_override_none(void)
         .mass = NAN, .torque_constant = NAN, .emf_constant = NAN, .resistance = NAN,
         .drive_static_friction = NAN, .drive_kinetic_friction = NAN,
         .steer_static_friction = NAN, .steer_kinetic_friction = NAN,
-        .tyre_friction_scale = NAN,
+        .tyre_friction_scale = NAN, .drive_encoder_ticks = NAN, .steer_encoder_ticks = NAN,
+        .steer_offset = NAN,
     };
 }
 
@@ -177,7 +178,8 @@ static int settle(plant_world *p, char *err, size_t errlen)
         plant_robot *r = &p->robots[i];
         const world_robot *where = &p->world->robots[i];
         plant_rest_robot(r);
-        plant_pose_robot(r, where->x, where->y, where->yaw, 0);
+        /* The steering stands where its encoder reads 0: steer_offset. */
+        plant_pose_robot(r, where->x, where->y, where->yaw, r->par.steer_offset);
         for (int k = 0; k < PLANT_WHEELS; k++)
             r->wheel[k].angle = 0;
         for (int a = 0; a < WORLD_AXES; a++) {
@@ -300,6 +302,28 @@ int plant_set_output_at(plant_world *p, int robot, int axis, double u, double t)
     }
     /* fmin(fmax(u, -1), 1) for a finite u, without two calls per servo sample. */
     m->u = u < -1.0 ? -1.0 : u > 1.0 ? 1.0 : u;
+    return 0;
+}
+
+int plant_set_brake(plant_world *p, int robot, int axis, double torque)
+{
+    assert(p && robot >= 0 && robot < p->nrobots && axis >= 0 && axis < WORLD_AXES);
+    if (!isfinite(torque) || torque < 0)
+        return -1;
+    plant_robot *r = &p->robots[robot];
+    if (axis == WORLD_AXIS_STEER) {
+        r->steer_static = r->par.steer.static_friction + torque;
+        r->steer_kinetic = r->par.steer.kinetic_friction + torque;
+        return 0;
+    }
+    for (int k = 0; k < PLANT_WHEELS; k++) {
+        plant_wheel *w = &r->wheel[k];
+        if (w->axis != axis)
+            continue;
+        w->brake = torque;
+        w->static_friction = r->par.drive.static_friction + torque;
+        w->kinetic_friction = r->par.drive.kinetic_friction + torque;
+    }
     return 0;
 }
 

@@ -36,6 +36,13 @@ typedef struct plant_override {
     double steer_static_friction;   /* N m at the knuckle */
     double steer_kinetic_friction;  /* N m at the knuckle */
     double tyre_friction_scale;     /* multiplies every floor friction */
+    double drive_encoder_ticks;     /* counts per drive motor turn, whole (the plant's
+                                       encoders and what the board counts; the virtual
+                                       cart keeps its control model's) */
+    double steer_encoder_ticks;     /* counts per steering motor turn, whole */
+    double steer_offset;            /* rad, + left: where the knuckles stand when the
+                                       steering encoder reads 0 (a steering zeroed
+                                       off straight); the control model believes 0 */
 } plant_override;
 
 /* An override with every field NaN (changes nothing). */
@@ -131,6 +138,17 @@ int plant_set_output(plant_world *p, int robot, int axis, double u);
  * -1 (output unchanged) when u or t is NaN or infinite.
  */
 int plant_set_output_at(plant_world *p, int robot, int axis, double u, double t);
+
+/*
+ * A jam of one axis (a fault) from the coming step on: a friction torque at
+ * its output (the wheel's axle, or the driven knuckle's kingpin for the
+ * steering), N m, static and kinetic, added to the drive train's own. The
+ * axis stands still while what turns it stays within the sum and slides
+ * against it beyond; 0 releases it. Returns 0, or -1 (nothing changed) for
+ * a torque NaN, infinite or negative. Not in a snapshot, as the parameters
+ * are not.
+ */
+int plant_set_brake(plant_world *p, int robot, int axis, double torque);
 
 /* Encoder count of one axis, ticks, quantised from the motor shaft angle. */
 int32_t plant_encoder(const plant_world *p, int robot, int axis);

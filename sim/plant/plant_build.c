@@ -187,6 +187,14 @@ int plant_build_robot(plant_world *p, plant_robot *r, const world_robot_type *t,
 
     r->linkage = plant_linkage_of(&r->par.ch);
     build_chassis(p, r, t);
+    for (int k = 0; k < PLANT_WHEELS; k++) {
+        const plant_wheel *w = &r->wheel[k];
+        double at = hypot(w->centre[0], w->centre[1]);
+        if (w->knuckle >= 0)
+            at = hypot(w->pin[0], w->pin[1]) +
+                 hypot(w->centre[0] - w->pin[0], w->centre[1] - w->pin[1]);
+        r->wheel_reach = fmax(r->wheel_reach, at + w->radius + r->par.ch.wheel_width);
+    }
     /* Until the plant has settled: level, tyres undeflected. */
     dRSetIdentity(r->rest_tilt);
     plant_pose_robot(r, where->x, where->y, where->yaw, 0);

@@ -9,7 +9,8 @@
  * face's extent, and each clipped end below the face is a contact (at most
  * two per pair of pieces), at the middle of the prisms' common height. A
  * contact belongs to the bumper zone of the side of the robot it presses on,
- * judged by the robot's outward normal there.
+ * judged by the robot's outward normal there. A wheel's disc meets the
+ * obstacles the same way (wheel_pair).
  */
 #include <math.h>
 #include <stdio.h>
@@ -198,15 +199,23 @@ static int zone_on(const plant_robot *r, double nx, double ny)
  * this step, and its rows would only make ODE's LCP degenerate (two idle
  * contacts side by side on a wall).
  */
-static bool closing(const plant_world *p, int a, int b, const flat_contact *fc, double z)
+/* Speed (m/s) at which robot a at a world point approaches robot b (b < 0:
+   an obstacle) along the normal n pointing into a. */
+static double closing_speed(const plant_world *p, int a, int b, const double pos[3],
+                            const double n[3])
 {
     dVector3 va, vb = {0, 0, 0, 0};
-    dBodyGetPointVel(p->robots[a].chassis, fc->x, fc->y, z, va);
+    dBodyGetPointVel(p->robots[a].chassis, pos[0], pos[1], pos[2], va);
     if (b >= 0)
-        dBodyGetPointVel(p->robots[b].chassis, fc->x, fc->y, z, vb);
+        dBodyGetPointVel(p->robots[b].chassis, pos[0], pos[1], pos[2], vb);
+    return -((va[0] - vb[0]) * n[0] + (va[1] - vb[1]) * n[1] + (va[2] - vb[2]) * n[2]);
+}
+
+static bool closing(const plant_world *p, int a, int b, const flat_contact *fc, double z)
+{
+    double pos[3] = {fc->x, fc->y, z}, n[3] = {fc->nx, fc->ny, 0};
     /* The normal points into robot a: it approaches when it moves against it. */
-    double approach = -((va[0] - vb[0]) * fc->nx + (va[1] - vb[1]) * fc->ny);
-    return 2.0 * approach * p->def.dt >= -fc->depth;
+    return 2.0 * closing_speed(p, a, b, pos, n) * p->def.dt >= -fc->depth;
 }
 
 static int add_pair(plant_world *p, int a, int b, const plant_shape *other, double z, double mu)
@@ -218,6 +227,7 @@ static int add_pair(plant_world *p, int a, int b, const plant_shape *other, doub
         return 0;
     if (grow(p, k))
         return -1;
+    int first = p->ncontacts;
     for (int i = 0; i < k; i++) {
         if (fc[i].depth < 0 && !closing(p, a, b, &fc[i], z))
             continue;
@@ -234,6 +244,167 @@ static int add_pair(plant_world *p, int a, int b, const plant_shape *other, doub
         c->mu = mu;
         c->zone_a = zone_on(ra, -fc[i].nx, -fc[i].ny);
         c->zone_b = b >= 0 ? zone_on(&p->robots[b], fc[i].nx, fc[i].ny) : 0;
+    }
+    for (int i = first; i < p->ncontacts; i++)
+        p->contacts[i].pair = p->ncontacts - first;
+    return 0;
+}
+
+/* A bumper's spring, or none (travel 0: the rigid chassis). */
+typedef struct bumper_spring {
+    double k, c, travel; /* N/m, N s/m, m */
+} bumper_spring;
+
+static bumper_spring bumper_of(const plant_robot *r)
+{
+    const world_bumper_def *b = &r->par.bumper;
+    return b->travel > 0 ? (bumper_spring){b->stiffness, b->damping, b->travel}
+                         : (bumper_spring){0, 0, 0};
+}
+
+/*
+ * The spring and damper of one chassis contact, as ODE's ERP and CFM, with
+ * its depth. Over a bumper's travel, the bumper's spring and damper (two
+ * robots' bumpers in series, each closing its switch at its own share of
+ * the compression); beyond it, the end stop: the rigid chassis' contact
+ * (plant_def's bumper_stiffness and damping) on top of the bumper's force
+ * at full travel. The part beyond the travel (all of it for a rigid chassis)
+ * is corrected at PLANT_PUSH_OUT m/s at most (k depth, k = erp / dt as ODE
+ * works it out), as ODE's own cap would do it (the world's cap is off: it
+ * would hold the tyres too).
+ */
+static void contact_spring(const plant_world *p, plant_contact *pc, dContact *c)
+{
+    double dt = p->def.dt;
+    bumper_spring a = pc->zone_a < 0 ? (bumper_spring){0, 0, 0} : bumper_of(&p->robots[pc->a]);
+    bumper_spring b = pc->b >= 0 ? bumper_of(&p->robots[pc->b]) : (bumper_spring){0, 0, 0};
+    bumper_spring s = a.travel > 0 ? a : b;
+    /* The pair's contacts share the bumper (a face pressed flat: two). */
+    s.k /= pc->pair;
+    s.c /= pc->pair;
+    /* The share of the compression each bumper takes. */
+    double share_a = a.travel > 0 ? 1 : 0, share_b = 1 - share_a;
+    if (a.travel > 0 && b.travel > 0) {
+        s = (bumper_spring){a.k * b.k / (a.k + b.k) / pc->pair, 0, a.travel + b.travel};
+        if (a.c > 0 && b.c > 0)
+            s.c = a.c * b.c / (a.c + b.c) / pc->pair;
+        share_a = b.k / (a.k + b.k);
+        share_b = 1 - share_a;
+    }
+    double d = pc->depth;
+    pc->share_a = a.travel > 0 ? share_a : 0;
+    pc->share_b = b.travel > 0 ? share_b : 0;
+    if (s.travel > 0 && d <= s.travel) {
+        /* ODE's step is implicit Euler, which damps a spring by k dt / 2
+           more than its damper: taken off, the rebound does not depend on
+           the step (to 0.2 mm after a 1 m/s hit, 1 against 2 kHz). */
+        double damp = fmax(s.c - 0.5 * dt * s.k, 0.0);
+        c->surface.soft_erp = dt * s.k / (dt * s.k + damp);
+        c->surface.soft_cfm = 1.0 / (dt * s.k + damp);
+        c->geom.depth = d;
+        /* The foam gives along its face as across it: the friction rows
+           have the same compliance (two contacts side by side on a wall
+           otherwise make ODE's LCP degenerate while their force is small). */
+        c->surface.mode |= dContactSlip1 | dContactSlip2;
+        c->surface.slip1 = c->surface.slip2 = c->surface.soft_cfm;
+        return;
+    }
+    double k = (1.0 / dt) * p->bumper_erp, k_stop = p->def.bumper_stiffness;
+    double excess = d - s.travel;
+    c->surface.soft_erp = p->bumper_erp;
+    c->surface.soft_cfm = p->bumper_cfm;
+    c->geom.depth = fmin(excess, PLANT_PUSH_OUT / k) + s.k * s.travel / k_stop;
+}
+
+/*
+ * A wheel's disc against an obstacle: seen from above, a rectangle along
+ * the rolling direction, as long as the disc's chord at the height where it
+ * meets the obstacle (its centre's height when the obstacle spans it, else
+ * the obstacle's edge nearest to it: a kerb below the axle meets the disc at
+ * its top edge) and as wide as the wheel. Its contacts are rigid (the
+ * chassis' contact, no bumper's) and press no bumper switch; a wheel does
+ * not climb what it meets.
+ */
+static int wheel_pair(plant_world *p, int a, const plant_wheel *w, const double pos[3],
+                      const double fdir[3], int j)
+{
+    const world_obstacle *o = &p->world->obstacles[j];
+    const plant_robot *r = &p->robots[a];
+    double cz = pos[2] + w->radius;
+    double dz = o->z_top < cz ? cz - o->z_top : o->z_bottom > cz ? o->z_bottom - cz : 0;
+    if (o->z_top <= pos[2] || dz >= w->radius)
+        return 0;
+    double half = sqrt(w->radius * w->radius - dz * dz), hw = 0.5 * r->par.ch.wheel_width;
+    double lx = -fdir[1], ly = fdir[0];
+    world_vec2 v[4];
+    int start[2] = {0, 4};
+    for (int k = 0; k < 4; k++) {
+        double s = k == 1 || k == 2 ? 1 : -1, t = k >= 2 ? 1 : -1;
+        v[k] = (world_vec2){pos[0] + s * half * fdir[0] + t * hw * lx,
+                            pos[1] + s * half * fdir[1] + t * hw * ly};
+    }
+    plant_shape disc = {.npieces = 1, .start = start, .v = v};
+    disc.all[0] = disc.all[2] = v[0].x;
+    disc.all[1] = disc.all[3] = v[0].y;
+    for (int k = 1; k < 4; k++) {
+        disc.all[0] = fmin(disc.all[0], v[k].x);
+        disc.all[1] = fmin(disc.all[1], v[k].y);
+        disc.all[2] = fmax(disc.all[2], v[k].x);
+        disc.all[3] = fmax(disc.all[3], v[k].y);
+    }
+    disc.box = &disc.all;
+    flat_contact fc[PLANT_PAIR_CONTACTS];
+    int n = shape_contacts(&disc, &p->obstacles[j], fc);
+    if (n && grow(p, n))
+        return -1;
+    for (int i = 0; i < n; i++) {
+        if (fc[i].depth < 0 && !closing(p, a, -1, &fc[i], cz - dz))
+            continue;
+        plant_contact *c = &p->contacts[p->ncontacts++];
+        *c = (plant_contact){.a = a,
+                             .b = -1,
+                             .pos = {fc[i].x, fc[i].y, cz - dz},
+                             .normal = {fc[i].nx, fc[i].ny, 0},
+                             .depth = fc[i].depth,
+                             .mu = p->world->materials[o->material].friction,
+                             .zone_a = -1,
+                             .pair = 1};
+    }
+    return 0;
+}
+
+/* The wheels' discs of robot a against the obstacles near them (the box of
+   all four first). */
+static int wheel_pairs(plant_world *p, int a)
+{
+    const plant_robot *r = &p->robots[a];
+    /* Most robots are far from every obstacle: a box round the chassis'
+       centre tells before the wheels are placed. */
+    const dReal *c = dBodyGetPosition(r->chassis);
+    double near[4] = {c[0] - r->wheel_reach, c[1] - r->wheel_reach, c[0] + r->wheel_reach,
+                      c[1] + r->wheel_reach};
+    int j = 0;
+    while (j < p->world->nobstacles && !boxes_meet(near, p->obstacles[j].all))
+        j++;
+    if (j == p->world->nobstacles)
+        return 0;
+    double pos[PLANT_WHEELS][3], fdir[PLANT_WHEELS][3], depth;
+    double box[4] = {INFINITY, INFINITY, -INFINITY, -INFINITY};
+    for (int k = 0; k < PLANT_WHEELS; k++) {
+        const plant_wheel *w = &r->wheel[k];
+        plant_wheel_contact_point(r, w, pos[k], fdir[k], &depth);
+        double reach = w->radius + r->par.ch.wheel_width;
+        box[0] = fmin(box[0], pos[k][0] - reach);
+        box[1] = fmin(box[1], pos[k][1] - reach);
+        box[2] = fmax(box[2], pos[k][0] + reach);
+        box[3] = fmax(box[3], pos[k][1] + reach);
+    }
+    for (; j < p->world->nobstacles; j++) {
+        if (!boxes_meet(box, p->obstacles[j].all))
+            continue;
+        for (int k = 0; k < PLANT_WHEELS; k++)
+            if (wheel_pair(p, a, &r->wheel[k], pos[k], fdir[k], j))
+                return -1;
     }
     return 0;
 }
@@ -263,6 +434,8 @@ int plant_collide(plant_world *p, char *err, size_t errlen)
                 status = add_pair(p, i, -1, &p->obstacles[j], 0.5 * (zl + zh),
                                   w->materials[o->material].friction);
         }
+        if (!status)
+            status = wheel_pairs(p, i);
         for (int j = i + 1; !status && j < p->nrobots; j++) {
             const plant_robot *q = &p->robots[j];
             double zl = fmax(lo, p->robot_z[j] + q->bottom);
@@ -275,10 +448,6 @@ int plant_collide(plant_world *p, char *err, size_t errlen)
         snprintf(err, errlen, "plant: out of memory for chassis contacts");
         return -1;
     }
-    /* The depth ODE corrects at PLANT_PUSH_OUT m/s (k depth, k = erp / dt as
-       ODE works it out); a deeper contact is given that depth, as ODE's own
-       cap would do it (the world's cap is off: it would hold the tyres too). */
-    double k = (1.0 / p->def.dt) * p->bumper_erp;
     /* Joints only now: the array no longer moves under their feedback pointers. */
     for (int i = 0; i < p->ncontacts; i++) {
         plant_contact *pc = &p->contacts[i];
@@ -286,11 +455,9 @@ int plant_collide(plant_world *p, char *err, size_t errlen)
         memset(&c, 0, sizeof c);
         c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
         c.surface.mu = pc->mu;
-        c.surface.soft_erp = p->bumper_erp;
-        c.surface.soft_cfm = p->bumper_cfm;
         memcpy(c.geom.pos, pc->pos, sizeof pc->pos);
         memcpy(c.geom.normal, pc->normal, sizeof pc->normal);
-        c.geom.depth = k * pc->depth > PLANT_PUSH_OUT ? PLANT_PUSH_OUT / k : pc->depth;
+        contact_spring(p, pc, &c);
         dJointID j = dJointCreateContact(p->ode, p->group, &c);
         dJointAttach(j, p->robots[pc->a].chassis, pc->b >= 0 ? p->robots[pc->b].chassis : 0);
         dJointSetFeedback(j, &pc->fb);
@@ -305,12 +472,22 @@ void plant_collide_feedback(plant_world *p)
         const dReal *f = c->fb.f1;
         double fn = fmax(f[0] * c->normal[0] + f[1] * c->normal[1] + f[2] * c->normal[2], 0.0);
         bool touching = c->depth > 0 || fn > 0;
+        /* A bumper's switch closes at its switch_travel, judged at the end
+           of the step (the depth of its start, moved at the closing speed). */
+        double d = 0;
+        if (c->share_a > 0 || c->share_b > 0)
+            d = c->depth + p->def.dt * closing_speed(p, c->a, c->b, c->pos, c->normal);
         plant_robot *a = &p->robots[c->a];
-        a->bumper[c->zone_a] |= touching;
+        if (c->zone_a < 0)
+            continue;
+        a->bumper[c->zone_a] |=
+            c->share_a > 0 ? c->share_a * d >= a->par.bumper.switch_travel && touching : touching;
         a->bumper_force[c->zone_a] += fn;
         if (c->b >= 0) {
             plant_robot *b = &p->robots[c->b];
-            b->bumper[c->zone_b] |= touching;
+            b->bumper[c->zone_b] |= c->share_b > 0
+                                        ? c->share_b * d >= b->par.bumper.switch_travel && touching
+                                        : touching;
             b->bumper_force[c->zone_b] += fn;
         }
     }

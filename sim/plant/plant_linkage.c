@@ -133,8 +133,10 @@ static double kingpin_moment(const plant_robot *r, const plant_wheel *w)
     double f[3] = {w->traction * w->fdir[0] - w->side * w->fdir[1],
                    w->traction * w->fdir[1] + w->side * w->fdir[0], w->load};
     double d[3] = {w->contact[0] - pin[0], w->contact[1] - pin[1], w->contact[2] - pin[2]};
+    /* The lateral force acts the pneumatic trail behind the patch's centre:
+       the self-aligning torque, about the floor's normal. */
     return k[0] * (d[1] * f[2] - d[2] * f[1]) + k[1] * (d[2] * f[0] - d[0] * f[2]) +
-           k[2] * (d[0] * f[1] - d[1] * f[0]);
+           k[2] * (d[0] * f[1] - d[1] * f[0] - w->trail * w->side);
 }
 
 void plant_steer_step(plant_robot *r, double dt)
@@ -147,10 +149,14 @@ void plant_steer_step(plant_robot *r, double dt)
     double tq = m->t0 + kingpin_moment(r, &r->wheel[PLANT_WHEEL_FL]) +
                 g * kingpin_moment(r, &r->wheel[PLANT_WHEEL_FR]);
     double b = m->b + r->steer_viscous;
+    /* The front tyres' bore torque (plant_tyre.c) adds to the steering's
+       Coulomb friction, the right one's through the trapezoid. */
+    double bore = plant_tyre_bore(&r->wheel[PLANT_WHEEL_FL], r->steer_rate[0]) +
+                  fabs(g) * plant_tyre_bore(&r->wheel[PLANT_WHEEL_FR], r->steer_rate[1]);
     double rate = 0;
     if (r->steer_stuck) {
         /* Held: the static friction must supply the motor's and the tyres' torque. */
-        if (fabs(tq) > r->steer_static) {
+        if (fabs(tq) > r->steer_static + bore) {
             r->steer_stuck = false;
             r->steer_dir = tq > 0 ? 1 : -1;
         }
@@ -158,9 +164,9 @@ void plant_steer_step(plant_robot *r, double dt)
         if (r->steer_rate[0] != 0)
             r->steer_dir = r->steer_rate[0] > 0 ? 1 : -1;
         /* Implicit in the motor's back-EMF and the viscous friction, as a wheel's spin. */
-        rate = (inertia * r->steer_rate[0] + dt * (tq - r->steer_kinetic * r->steer_dir)) /
+        rate = (inertia * r->steer_rate[0] + dt * (tq - (r->steer_kinetic + bore) * r->steer_dir)) /
                (inertia + b * dt);
-        bool rubs = r->steer_static > 0 || r->steer_kinetic > 0;
+        bool rubs = r->steer_static > 0 || r->steer_kinetic > 0 || bore > 0;
         if (rubs && r->steer_dir != 0 && rate * r->steer_dir < 0) {
             rate = 0;
             r->steer_stuck = true;

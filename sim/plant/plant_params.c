@@ -82,7 +82,7 @@ int plant_params_resolve(const world_robot_type *t, const plant_override *ov,
                          plant_params *out, const char *robot, char *err, size_t errlen)
 {
     plant_params q = {.ch = t->chassis, .drive = t->drive_motor, .steer = t->steer_motor,
-                      .tyre_scale = 1.0};
+                      .bumper = t->bumper, .tyre_scale = 1.0};
     if (ov) {
         const struct {
             double *field;
@@ -106,10 +106,31 @@ int plant_params_resolve(const world_robot_type *t, const plant_override *ov,
             {&q.steer.static_friction, ov->steer_static_friction, "steer_static_friction"},
             {&q.steer.kinetic_friction, ov->steer_kinetic_friction, "steer_kinetic_friction"},
             {&q.tyre_scale, ov->tyre_friction_scale, "tyre_friction_scale"},
+            {&q.steer_offset, ov->steer_offset, "steer_offset"},
         };
         for (size_t i = 0; i < sizeof map / sizeof map[0]; i++)
             if (apply(map[i].field, map[i].value, robot, map[i].name, err, errlen))
                 return -1;
+        /* Encoder resolutions: whole counts per motor turn. */
+        const struct {
+            int *field;
+            double value;
+            const char *name;
+        } ticks[] = {
+            {&q.drive.encoder_ticks, ov->drive_encoder_ticks, "drive_encoder_ticks"},
+            {&q.steer.encoder_ticks, ov->steer_encoder_ticks, "steer_encoder_ticks"},
+        };
+        for (size_t i = 0; i < sizeof ticks / sizeof ticks[0]; i++) {
+            double v = ticks[i].value;
+            if (isnan(v))
+                continue;
+            if (!(v >= 1 && v <= 1e7 && v == floor(v))) {
+                snprintf(err, errlen, "robot '%s': plant override %s is %g, not a whole number "
+                         "of counts per motor turn 1..10000000", robot, ticks[i].name, v);
+                return -1;
+            }
+            *ticks[i].field = (int)v;
+        }
     }
     const world_chassis_def *c = &q.ch;
     const plant_rule rules[] = {
@@ -130,6 +151,12 @@ int plant_params_resolve(const world_robot_type *t, const plant_override *ov,
         {isfinite(c->com.x) && isfinite(c->com.y), "com", c->com.x + c->com.y, "finite (m)"},
         {c->com_height > 0, "com_height", c->com_height, "positive (m)"},
         {q.tyre_scale >= 0, "tyre_friction_scale", q.tyre_scale, "zero or positive"},
+        {q.bumper.travel >= 0, "bumper travel", q.bumper.travel, "zero or positive (m)"},
+        {q.bumper.travel == 0 || q.bumper.stiffness > 0, "bumper stiffness",
+         q.bumper.stiffness, "positive with a travel (N/m)"},
+        {q.bumper.damping >= 0, "bumper damping", q.bumper.damping, "zero or positive (N s/m)"},
+        {q.bumper.switch_travel >= 0 && q.bumper.switch_travel <= q.bumper.travel,
+         "bumper switch_travel", q.bumper.switch_travel, "within 0 .. the travel (m)"},
     };
     if (plant_check_rules(rules, sizeof rules / sizeof rules[0], robot, err, errlen))
         return -1;

@@ -30,7 +30,9 @@ typedef struct plant_params {
     world_chassis_def ch;       /* wheelbase, tracks, radii, masses, linkage */
     world_motor_def drive;      /* each rear wheel's motor */
     world_motor_def steer;      /* the steering motor */
+    world_bumper_def bumper;    /* the bumper round the outline */
     double tyre_scale;        /* multiplies every floor friction */
+    double steer_offset;      /* rad, the driven knuckle's angle at steering encoder 0 */
     double stop_left, stop_right; /* rad, the driven knuckle's stops (magnitudes):
                                      max_steer_angle, or short of the linkage's
                                      dead point when that comes first */
@@ -72,6 +74,7 @@ typedef struct plant_wheel {
     double static_friction;   /* N m, breakaway of the drive train */
     double kinetic_friction;  /* N m */
     double viscous_friction;  /* N m s / rad */
+    double brake;             /* N m of a jam, within the frictions above (plant_set_brake) */
     double static_load;       /* N, share of the weight at rest */
     /* State. */
     double spin;              /* rad/s, relative to the carrier, + rolls forward */
@@ -89,7 +92,22 @@ typedef struct plant_wheel {
     double rolling_force;     /* N, a free wheel's explicit rolling force */
     double contact[3];        /* m, world, the contact point of this step */
     double depth;             /* m, how deep that point is below the floor */
+    /* This step's tyre (plant_tyre.c), from the state the last step left. */
+    double rolling;           /* N m, rolling resistance moment on the spin */
+    double patch;             /* m, half length of the contact patch */
+    double sigma;             /* combined slip over the sliding limit (brush) */
+    double bore_max;          /* N m, bore torque of the patch turning on the spot */
+    double slide;             /* slip ratio at which the rolling tyre slides */
+    double trail;             /* m, pneumatic trail of the lateral force */
 } plant_wheel;
+
+/* The tyre law of one step: the compliance of the rolling and lateral rows
+   (m/(N s) per m/s of reference speed) and their Coulomb limits, which
+   together never exceed the material's mu (the friction cone). */
+typedef struct plant_tyre {
+    double comp[2];
+    double cap[2];            /* coefficients of the normal force */
+} plant_tyre;
 
 /* A polygon cut into convex pieces (itself when convex, else triangles). */
 typedef struct plant_shape {
@@ -138,6 +156,8 @@ typedef struct plant_robot {
     plant_shape wshape;       /* the same in the world at this step */
     double bottom, top;       /* m, chassis extent above the floor */
     double reach;             /* m, farthest outline vertex from the origin */
+    double wheel_reach;       /* m, farthest a wheel's disc reaches from the
+                                 chassis body's centre, at any steering */
     bool bumper[WORLD_ZONES];
     double bumper_force[WORLD_ZONES];
     /* Encoder counts of the present state: the PMC reads them at every servo
@@ -153,7 +173,10 @@ typedef struct plant_contact {
     double normal[3];         /* unit, world, pointing into robot a */
     double depth;             /* m */
     double mu;
-    int zone_a, zone_b;       /* world_zone on each robot (zone_b unused for obstacles) */
+    int zone_a, zone_b;       /* world_zone on each robot (zone_b unused for obstacles);
+                                 zone_a -1: a wheel's disc, no bumper's */
+    double share_a, share_b;  /* each robot's bumper's share of the depth (0: rigid) */
+    int pair;                 /* contacts of its robot-shape pair (that share a bumper) */
     dJointFeedback fb;
 } plant_contact;
 
@@ -223,6 +246,20 @@ void plant_wheel_contact_point(const plant_robot *r, const plant_wheel *w, doubl
    chassis', plus a front wheel's turning about its kingpin. */
 void plant_wheel_point_vel(const plant_robot *r, const plant_wheel *w, const double pos[3],
                            double v[3]);
+
+/* plant_tyre.c: the rolling resistance moment (N m) of a wheel from the load
+   and floor of the last step; the tyre law of this step (also setting the
+   wheel's patch, sigma, bore_max and trail) at load N on material m, for
+   the rolling row's slip velocity vx (m/s) with the wheel held as it will
+   be over the step (the row's motion1 less the rolling speed), its
+   reference speed ref and the spin's compliance extra (m/(N s)), and the
+   lateral slip sy (tan of the slip angle). */
+double plant_tyre_rolling(const plant_world *p, const plant_wheel *w);
+void plant_tyre_law(const plant_world *p, plant_wheel *w, int m, double mu, double load,
+                    double vx, double ref, double extra, double sy, plant_tyre *t);
+/* The bore torque limit (N m) of a front wheel turning about its kingpin at
+   rate (rad/s), from this step's patch and load. */
+double plant_tyre_bore(const plant_wheel *w, double rate);
 
 /* plant_shape.c: outlines as convex pieces, moved to a pose. */
 int plant_shape_make(plant_shape *s, const world_vec2 *v, int n, char *err, size_t errlen);

@@ -44,8 +44,9 @@ void plant_update_encoders(plant_robot *r)
     for (int axis = 0; axis < WORLD_AXES; axis++) {
         const plant_motor *m = &r->motor[axis];
         double shaft;
+        /* The steering's encoder is zeroed with the knuckle at steer_offset. */
         if (axis == WORLD_AXIS_STEER)
-            shaft = m->gear_ratio * plant_knuckle_angle(r, 0);
+            shaft = m->gear_ratio * (plant_knuckle_angle(r, 0) - r->par.steer_offset);
         else
             shaft = m->gear_ratio *
                     r->wheel[axis == WORLD_AXIS_LEFT ? PLANT_WHEEL_RL : PLANT_WHEEL_RR].angle;

@@ -9,9 +9,11 @@
  *     I (w' - w) / dt = T0 - b w' - F - Fx r
  *
  * (T0 - b w': motor torque, b with the back-EMF and viscous friction;
- * F: Coulomb friction of the drive train; Fx: floor force along the rolling
- * direction). The tyre's slip velocity v - w' r must equal -c Fx (c: the
- * tyre's compliance), which is the friction row of an ODE contact with
+ * F: Coulomb friction of the drive train and the rolling resistance; Fx:
+ * floor force along the rolling direction). The tyre's slip velocity
+ * v - w' r must equal -c Fx (c: the tyre's compliance, from the tyre law of
+ * plant_tyre.c, which also gives both rows' Coulomb limits), which is the
+ * friction row of an ODE contact with
  *
  *     motion1 = r (I w + dt (T0 - F)) / I',  slip1 = c + dt r^2 / I',
  *     I' = I + b dt:
@@ -40,6 +42,9 @@
 #define CONTACT_MARGIN 0.002
 /* Lowest load used for the tyre's compliance, as a fraction of the static load. */
 #define MIN_LOAD_FRACTION 0.05
+/* m/s, the rim speed below which a free wheel's rolling resistance fades (a
+   damper there, so that the wheel is never held and never reversed). */
+#define RR_SPEED 0.01
 
 /* The wheel's centre and axle in the chassis body frame, its knuckle turned. */
 static void wheel_frame(const plant_robot *r, const plant_wheel *w, double c[3], double a[3])
@@ -123,12 +128,24 @@ void plant_wheel_contact(plant_world *p, plant_robot *r, plant_wheel *w)
 {
     double dt = p->def.dt, rad = w->radius, t0, b;
     drive_of(r, w, &t0, &b);
+    /* Rolling resistance: on a drive train, with its Coulomb friction; on a
+       free wheel, a damper up to RR_SPEED and a constant moment beyond (a
+       free wheel is never held). */
+    w->rolling = plant_tyre_rolling(p, w);
+    double kinetic = w->kinetic_friction + w->rolling;
+    if (free_wheel(w)) {
+        b += w->rolling / fmax(fabs(w->spin), RR_SPEED / rad);
+        kinetic = 0;
+    }
     double motion = 0, extra = 0;
     if (!w->stuck) {
         if (w->spin != 0)
             w->dir = w->spin > 0 ? 1 : -1;
         w->inertia_eff = w->spin_inertia + b * dt;
-        w->drive = w->spin_inertia * w->spin + dt * (t0 - w->kinetic_friction * w->dir);
+        w->drive = w->spin_inertia * w->spin + dt * (t0 - kinetic * w->dir);
+        /* A jam stops a turning wheel within the step: it never drives it back. */
+        if (w->brake > 0 && w->drive * w->dir < 0)
+            w->drive = 0;
         motion = rad * w->drive / w->inertia_eff;
         extra = dt * rad * rad / w->inertia_eff;
     }
@@ -148,22 +165,28 @@ void plant_wheel_contact(plant_world *p, plant_robot *r, plant_wheel *w)
                                            pos[1]);
     double mu = world->materials[w->material].friction * r->par.tyre_scale;
 
-    /* Tyre compliance: slip ratio = force / (stiffness x load). */
+    /* The tyre law (plant_tyre.c) at the slip of the step's start. */
     double v[3];
     plant_wheel_point_vel(r, w, pos, v);
     double v_long = v[0] * w->fdir[0] + v[1] * w->fdir[1];
+    double v_lat = -v[0] * w->fdir[1] + v[1] * w->fdir[0];
     double load = fmax(w->load, MIN_LOAD_FRACTION * w->static_load);
     double ref = fmax(fmax(fabs(v_long), fabs(w->spin * rad)), p->def.tyre_slip_speed);
     double ref_lat = fmax(fabs(v_long), p->def.tyre_slip_speed);
+    plant_tyre t;
+    plant_tyre_law(p, w, w->material, mu, load, motion - v_long, ref, extra, v_lat / ref_lat, &t);
+    /* The self-aligning torque of the last step's lateral force. */
+    dBodyAddTorque(r->chassis, 0, 0, -w->trail * w->side);
 
     dContact c;
     memset(&c, 0, sizeof c);
-    c.surface.mode = dContactApprox1 | dContactFDir1 | dContactSlip1 | dContactSlip2 |
+    c.surface.mode = dContactApprox1 | dContactFDir1 | dContactMu2 | dContactSlip1 | dContactSlip2 |
                      dContactMotion1 | dContactSoftERP | dContactSoftCFM;
-    c.surface.mu = mu;
+    c.surface.mu = t.cap[0];
+    c.surface.mu2 = t.cap[1];
     c.surface.motion1 = motion;
-    c.surface.slip1 = ref / (p->def.tyre_slip_stiffness * load) + extra;
-    c.surface.slip2 = ref_lat / (p->def.tyre_cornering_stiffness * load);
+    c.surface.slip1 = ref * t.comp[0] + extra;
+    c.surface.slip2 = ref_lat * t.comp[1];
     c.surface.soft_erp = p->tyre_erp;
     c.surface.soft_cfm = p->tyre_cfm;
     for (int k = 0; k < 3; k++) {
@@ -174,14 +197,13 @@ void plant_wheel_contact(plant_world *p, plant_robot *r, plant_wheel *w)
     c.geom.depth = depth;
     if (free_wheel(w)) {
         /* Only the lateral row in the LCP; the rolling force applied here. */
-        double cap = mu * fmax(w->load, 0.0);
+        double cap = t.cap[0] * fmax(w->load, 0.0);
         double fx = (motion - v_long) / c.surface.slip1;
         w->rolling_force = fmin(fmax(fx, -cap), cap);
         dBodyAddForceAtPos(r->chassis, w->rolling_force * w->fdir[0],
                            w->rolling_force * w->fdir[1], 0, pos[0], pos[1], pos[2]);
         c.surface.mode = dContactApprox1 | dContactFDir1 | dContactMu2 | dContactSlip2 |
                          dContactSoftERP | dContactSoftCFM;
-        c.surface.mu2 = mu;
         c.surface.mu = 0;
     }
     w->joint = dJointCreateContact(p->ode, p->group, &c);
@@ -203,12 +225,13 @@ void plant_wheel_update(plant_world *p, plant_robot *r, plant_wheel *w)
         w->traction = fx;
         w->side = -f[0] * w->fdir[1] + f[1] * w->fdir[0];
     }
-    bool rubs = w->static_friction > 0 || w->kinetic_friction > 0;
+    bool rubs =
+        w->static_friction > 0 || w->kinetic_friction > 0 || (w->rolling > 0 && !free_wheel(w));
     if (w->stuck) {
         /* Held: the friction must supply what the motor and the floor ask. */
         double hold = t0 - fx * rad;
         w->spin = 0;
-        if (fabs(hold) > w->static_friction) {
+        if (fabs(hold) > w->static_friction + w->rolling) {
             w->stuck = false;
             w->dir = hold > 0 ? 1 : -1;
         }

@@ -103,6 +103,10 @@ void world_robot_type_default(world_robot_type *t)
         .com = {0.25, 0.0},
         .com_height = 0.25,
     };
+    /* A rigid chassis (no travel) unless the type gives its bumper; the
+       spring and damper of a foam band of 40 mm for a 66 kg cart, which
+       stops a 1 m/s hit within 36 mm at under 3 g (docs/worlds.md). */
+    t->bumper = (world_bumper_def){.travel = 0, .stiffness = 5e4, .damping = 700};
     t->drive_motor = drive_motor_default();
     t->steer_motor = steer_motor_default();
 

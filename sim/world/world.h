@@ -52,6 +52,15 @@ typedef struct world_material {
     double sound_roughness;    /* 0 = mirror-smooth (specular) .. 1 = diffuse */
     double light_reflectivity; /* 0..1, diffuse albedo at the laser wavelength */
     double friction;           /* Coulomb coefficient against rubber, >= 0 */
+    /* The cart's tyres on it (docs/plant.md, Tyres); 0 in a stiffness: the
+       plant's default (plant_def). */
+    double tyre_slip_stiffness;      /* rolling force / load per unit slip ratio */
+    double tyre_cornering_stiffness; /* lateral force / load per rad of slip angle */
+    double rolling_resistance;       /* rolling resistance force / load, >= 0 */
+    double bore_friction;            /* Coulomb coefficient of a tyre's contact
+                                        patch turning on the spot, >= 0 */
+    double aligning_trail;           /* pneumatic trail at small slip over the
+                                        patch's half length (brush: 1/3), >= 0 */
     float color[3];            /* display colour, linear RGB 0..1 */
 } world_material;
 
@@ -117,6 +126,15 @@ typedef struct world_motor_def {
     double viscous_friction;/* N m s / rad at the output shaft */
     int encoder_ticks;      /* counts per motor revolution (after quadrature) */
 } world_motor_def;
+
+/* The bumper round the chassis outline: a spring and damper with an end
+   stop, and the switch of each zone. */
+typedef struct world_bumper_def {
+    double travel;        /* m, compression to the end stop; 0: a rigid chassis */
+    double stiffness;     /* N/m, over the travel */
+    double damping;       /* N s/m */
+    double switch_travel; /* m, compression at which the switch closes, <= travel */
+} world_bumper_def;
 
 /* The mechanical cart: the plant's dimensions and masses. */
 typedef struct world_chassis_def {
@@ -257,6 +275,7 @@ typedef struct world_robot_type {
     double shape_bottom;     /* m, chassis underside above the floor */
     double shape_top;        /* m, chassis top above the floor */
     world_chassis_def chassis;
+    world_bumper_def bumper;
     int chassis_at[2];       /* line and column of its chassis mapping in path, 0 0 if none */
     world_motor_def drive_motor; /* each rear wheel */
     world_motor_def steer_motor; /* the steering linkage */

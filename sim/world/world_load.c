@@ -26,6 +26,11 @@ static const yaml_field material_fields[] = {
     {"sound_roughness", offsetof(world_material, sound_roughness), 'd', 0, 1, false, 1},
     {"light_reflectivity", offsetof(world_material, light_reflectivity), 'd', 0, 1, false, 1},
     {"friction", offsetof(world_material, friction), 'd', 0, 10, false, 1},
+    {"tyre_slip_stiffness", offsetof(world_material, tyre_slip_stiffness), 'd', 0, 1000, false, 1},
+    {"tyre_cornering_stiffness", offsetof(world_material, tyre_cornering_stiffness), 'd', 0, 1000, false, 1},
+    {"rolling_resistance", offsetof(world_material, rolling_resistance), 'd', 0, 0.5, false, 1},
+    {"bore_friction", offsetof(world_material, bore_friction), 'd', 0, 10, false, 1},
+    {"aligning_trail", offsetof(world_material, aligning_trail), 'd', 0, 1, false, 1},
     {NULL, 0, 0, 0, 0, false, 0},
 };
 
@@ -42,9 +47,12 @@ static int read_materials(loader *L, const yaml_node *m)
         return yaml_error(doc, m, "out of memory");
     for (int i = 0; i < m->n; i++) {
         world_material *mat = &L->w->materials[i];
-        /* Defaults: a matt, fairly hard surface. */
+        /* Defaults: a matt, fairly hard surface; solid tyres on it as on
+           concrete (docs/worlds.md gives the sources; the bore torque is
+           asked for, not assumed). */
         *mat = (world_material){.sound_reflectivity = 0.9, .sound_roughness = 0.1,
-                              .light_reflectivity = 0.5, .friction = 0.8};
+                              .light_reflectivity = 0.5, .friction = 0.8,
+                              .rolling_resistance = 0.01, .aligning_trail = 1.0 / 3};
         L->w->nmaterials = i + 1;
         if (yaml_string(doc, m->key[i], "material name", mat->name, sizeof mat->name))
             return -1;

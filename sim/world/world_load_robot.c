@@ -55,6 +55,14 @@ static const yaml_field motor_fields[] = {
     {NULL, 0, 0, 0, 0, false, 0},
 };
 
+static const yaml_field bumper_fields[] = {
+    {"travel", D(world_bumper_def, travel), 0, 1, false, 1},
+    {"stiffness", D(world_bumper_def, stiffness), 10, 1e8, false, 1},
+    {"damping", D(world_bumper_def, damping), 0, 1e6, false, 1},
+    {"switch_travel", D(world_bumper_def, switch_travel), 0, 1, false, 1},
+    {NULL, 0, 0, 0, 0, false, 0},
+};
+
 static const yaml_field pid_fields[] = {
     {"kp", I(world_pid_def, kp), 0, 32767, false, 1},
     {"ki", I(world_pid_def, ki), 0, 32767, false, 1},
@@ -109,6 +117,18 @@ static int read_motor(yaml_doc *doc, const yaml_node *m, const char *what, world
         return yaml_error(doc, m,
                           "%s: kinetic_friction (%g N m) exceeds static_friction (%g N m)",
                           what, d->kinetic_friction, d->static_friction);
+    return 0;
+}
+
+static int read_bumper(yaml_doc *doc, const yaml_node *m, world_bumper_def *b)
+{
+    if (yaml_expect_map(doc, m, "bumper") ||
+        yaml_read_fields(doc, m, "bumper", bumper_fields, b, NULL))
+        return -1;
+    /* The switch closes within the travel, or at first touch of a rigid chassis. */
+    if (b->switch_travel > b->travel)
+        return yaml_error(doc, m, "bumper: switch_travel (%g m) exceeds travel (%g m)",
+                          b->switch_travel, b->travel);
     return 0;
 }
 
@@ -290,8 +310,9 @@ static int check_model(yaml_doc *doc, const yaml_node *root, const world_robot_t
 static int read_type(yaml_doc *doc, const yaml_node *root, world_robot_type *t)
 {
     static const char *const keys[] = {"name", "description", "shape", "shape_bottom",
-                                       "shape_top", "chassis", "drive_motor", "steer_motor",
-                                       "pmc", "model", "sensors", "sonar_ring", NULL};
+                                       "shape_top", "chassis", "bumper", "drive_motor",
+                                       "steer_motor", "pmc", "model", "sensors", "sonar_ring",
+                                       NULL};
     if (!root)
         return yaml_error(doc, NULL, "the robot-type file is empty");
     if (yaml_expect_map(doc, root, "robot type") ||
@@ -328,6 +349,8 @@ static int read_type(yaml_doc *doc, const yaml_node *root, world_robot_type *t)
         t->chassis_at[0] = n->line;
         t->chassis_at[1] = n->col;
     }
+    if ((n = yaml_get(root, "bumper")) && read_bumper(doc, n, &t->bumper))
+        return -1;
     if ((n = yaml_get(root, "drive_motor")) && read_motor(doc, n, "drive_motor", &t->drive_motor))
         return -1;
     if ((n = yaml_get(root, "steer_motor")) && read_motor(doc, n, "steer_motor", &t->steer_motor))

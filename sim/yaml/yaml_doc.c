@@ -26,7 +26,9 @@ int yaml_error(yaml_doc *doc, const yaml_node *n, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    if (n)
+    if (n && n->origin)
+        snprintf(doc->err, doc->errlen, "%s: %s", n->origin, msg);
+    else if (n)
         snprintf(doc->err, doc->errlen, "%s:%d:%d: %s", doc->path, n->line, n->col, msg);
     else
         snprintf(doc->err, doc->errlen, "%s:1:1: %s", doc->path, msg);
@@ -81,6 +83,21 @@ static void *arena_alloc(yaml_doc *doc, size_t size)
         doc->blocks = nb;
     }
     return nb->data;
+}
+
+void *yaml_alloc(yaml_doc *doc, size_t size)
+{
+    return arena_alloc(doc, size);
+}
+
+void yaml_adopt(yaml_doc *doc, yaml_doc *from)
+{
+    yaml_block **tail = &doc->blocks;
+    while (*tail)
+        tail = &(*tail)->next;
+    *tail = from->blocks;
+    from->blocks = NULL;
+    from->root = NULL;
 }
 
 static yaml_node *node_new(yaml_doc *doc, yaml_kind kind, const struct fy_mark *m)

@@ -31,6 +31,9 @@ typedef struct yaml_node {
     int cap;          /* room in item and key */
     struct yaml_node **item; /* sequence items; mapping values */
     struct yaml_node **key;  /* mapping keys (scalars) */
+    const char *origin;      /* NULL: a node of the file; else what put it there (an
+                                override, "--set PATH=VALUE"), named by messages
+                                instead of FILE:LINE:COL */
 } yaml_node;
 
 typedef struct yaml_doc {
@@ -75,9 +78,23 @@ int yaml_load_text(yaml_doc *doc, const char *name, const char *text, size_t len
                    size_t errlen);
 void yaml_doc_free(yaml_doc *doc);
 
-/* Writes "FILE:LINE:COL: message" about node n (the file's 1:1 if NULL); returns -1. */
+/* Writes "FILE:LINE:COL: message" about node n (the file's 1:1 if NULL), or
+   "ORIGIN: message" for a node an override put there; returns -1. */
 int yaml_error(yaml_doc *doc, const yaml_node *n, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+
+/*
+ * Overrides: sets the node at a dotted path of the document (`seed`,
+ * `robots.cart1.plant.wheelbase`; a whole number selects an item of a
+ * sequence: `robots.cart1.script.0.at`) to value, YAML text parsed as a
+ * document of its own (a number, a word, a flow list or mapping). Mappings
+ * on the way that are absent are created, an empty document's root
+ * included; the nodes created or replaced carry origin (which must outlive
+ * doc) so that the loader's messages about them read "ORIGIN: message".
+ * A path through a scalar, past the end of a sequence or with an empty
+ * component is refused: -1 with "ORIGIN: message" in doc's error buffer.
+ */
+int yaml_set_path(yaml_doc *doc, const char *path, const char *value, const char *origin);
 
 /* Value of key in mapping m, or NULL. */
 yaml_node *yaml_get(const yaml_node *m, const char *key);

@@ -27,4 +27,13 @@ int yaml_check_text(const char *name, const char *text, size_t len, char *err, s
 /* Line and column (from 1) of byte offset pos of text, counted as above. */
 void yaml_text_position(const char *text, size_t len, size_t pos, int *line, int *col);
 
+/* Memory from the document's blocks, freed with it (yaml_set.c grows the
+   tree with it); NULL when out of memory. */
+struct yaml_doc;
+void *yaml_alloc(struct yaml_doc *doc, size_t size);
+
+/* Moves the memory of from (its nodes stay where they are) into doc, which
+   frees it; from is left empty. */
+void yaml_adopt(struct yaml_doc *doc, struct yaml_doc *from);
+
 #endif

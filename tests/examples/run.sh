@@ -8,7 +8,8 @@
 #      made from examples/sbc/sbc.yaml;
 #   4. runs with P's marie, MARIE_PATH unset, two at a time: the trajectory
 #      and pmc_direct scenarios, the SBC on seeds 1, 2, 3, seed 1 once more,
-#      and seed 1 with the SBC off (sbc_off.yaml);
+#      seed 1 with the SBC off (sbc_off.yaml), and seed 1 with the ring's
+#      forward transducers dropped out (sbc_dropout.yaml);
 #   5. checks their figures with CHECK (tests/test_examples.c).
 #
 # usage: sh run.sh SOURCE_DIR BUILD_DIR CMAKE CC GENERATOR HALL_BOXES CHECK [FLAGS]
@@ -55,7 +56,8 @@ logged "$tmp/cmake.log" "$cmake" -S "$src/examples" -B "$E" -G "$generator" \
     -DCMAKE_C_COMPILER="$cc" -DCMAKE_PREFIX_PATH="$P" \
     -DCMAKE_C_FLAGS="$flags" -DCMAKE_MODULE_LINKER_FLAGS="$flags"
 logged "$tmp/build.log" "$cmake" --build "$E"
-for f in trajectory/libtrajectory.so sbc/libsbc.so pmc_direct/libpmc_direct.so; do
+for f in trajectory/libtrajectory.so sbc/libsbc.so pmc_direct/libpmc_direct.so \
+         trajectory_module/trajectory_module; do
     [ -f "$E/$f" ] || fail "the examples' build made no $f"
 done
 
@@ -71,6 +73,7 @@ for s in 1 2 3; do
     grep -q "^seed: &seed $s\$" "$E/sbc/seed$s.yaml" || fail "sbc.yaml has no line 'seed: &seed 1'"
 done
 sed -e "s|^world: .*|world: $O/hall_boxes_1.yaml|" "$E/sbc/sbc_off.yaml" >"$E/sbc/off1.yaml"
+sed -e "s|^world: .*|world: $O/hall_boxes_1.yaml|" "$E/sbc/sbc_dropout.yaml" >"$E/sbc/dropout1.yaml"
 
 # Two runs at a time (the machine's cores), each in a folder of O.
 step "marie run, from $tmp/work"
@@ -99,6 +102,12 @@ run sbc_off "$E/sbc/off1.yaml"
 run trajectory "$E/trajectory/trajectory.yaml"
 run pmc_direct "$E/pmc_direct/pmc_direct.yaml"
 finish
+run sbc_dropout "$E/sbc/dropout1.yaml"
+run trajectory_module "$E/trajectory_module/trajectory_module.yaml"
+finish
+# The module example stops on its last waypoint, (5, 1.5) m.
+grep -q "module 'traj': route done at x 5.0" "$O/trajectory_module/events.csv" ||
+    fail "the trajectory module did not end its route at x 5.0 m"
 
 step "the figures"
 "$check" "$O" || fail "the examples' figures are off (above)"

@@ -11,11 +11,12 @@
 #   in a plain tree where clang is found, the ctests fuzz_build (the clang
 #   tree, inside this build tree) and fuzz_TARGET (a bounded libFuzzer run
 #   each, tests/fuzz/run.sh).
-set(MARIE_FUZZ_TARGETS world robot scenario png)
+set(MARIE_FUZZ_TARGETS world robot scenario png serve)
 set(MARIE_FUZZ_LIBS_world marie_world_static)
 set(MARIE_FUZZ_LIBS_robot marie_world_static)
 set(MARIE_FUZZ_LIBS_scenario marie_sim_static)
 set(MARIE_FUZZ_LIBS_png marie_render_static)
+set(MARIE_FUZZ_LIBS_serve marie_serve_static)
 
 function(marie_fuzz_harness exe target)
   add_executable(${exe} fuzz_${target}.c fuzz_common.c ${ARGN})

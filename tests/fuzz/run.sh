@@ -40,6 +40,7 @@ else
 fi
 case $target in
 png) dict=$src/tests/fuzz/png.dict ;;
+serve) dict=$src/tests/fuzz/json.dict ;;
 *) dict=$src/tests/fuzz/yaml.dict ;;
 esac
 mkdir -p "$work/corpus/$target" "$work/artifacts/$target"

@@ -59,11 +59,12 @@ pc=$(find "$P" -name marie.pc)
 [ -n "$pc" ] || fail "no marie.pc installed"
 libdir=${pc%/pkgconfig/marie.pc}
 for f in bin/marie include/marie/world.h include/marie/pmc_sim.h include/marie/sim.h \
+         include/marie/serve.h include/marie/marie_client.h libexec/marie/marie-bench-module \
          share/marie/worlds/demo.yaml share/marie/worlds/robots/marie.yaml \
          share/man/man1/marie.1 share/doc/marie/worlds.md share/doc/marie/images; do
     [ -e "$P/$f" ] || fail "not installed: $f"
 done
-for l in yaml world plant pmc vcart sensors render sim; do
+for l in yaml world plant pmc vcart sensors render sim serve client; do
     for f in libmarie_$l.so libmarie_$l.so.0 libmarie_$l.a; do
         [ -e "$libdir/$f" ] || fail "not installed: $libdir/$f"
     done
@@ -132,6 +133,27 @@ logged "$tmp/static.out" env MARIE_PATH="$P/share/marie/worlds" "$tmp/static"
 check_consumer "$tmp/static.out"
 expect "$tmp/static.out" "no data folder: $tmp/../share/marie/worlds is not a folder"
 
+# A module over the C client, as docs/protocol.md says: marie-client alone,
+# neither the simulator nor the virtual cart (whose calls it implements).
+step "a module built with pkg-config marie-client (shared, and --static)"
+# shellcheck disable=SC2046
+logged "$tmp/module.log" "$cc" -std=c17 -Wall -Wextra $flags -o "$tmp/module-shared" \
+    "$src/examples/trajectory_module/trajectory_module.c" \
+    $(PKG_CONFIG_PATH=$libdir/pkgconfig "$pkgconfig" --cflags --libs marie-client) -lm
+readelf -d "$tmp/module-shared" | grep -q 'NEEDED.*libmarie_client' ||
+    fail "the module does not link libmarie_client"
+if readelf -d "$tmp/module-shared" | grep 'NEEDED.*libmarie_' | grep -q -v libmarie_client; then
+    fail "the module links a libmarie other than the client"
+fi
+# shellcheck disable=SC2046
+logged "$tmp/module-static.log" "$cc" -std=c17 -Wall -Wextra $flags -o "$tmp/traj_module" \
+    "$src/examples/trajectory_module/trajectory_module.c" \
+    $(PKG_CONFIG_PATH=$libdir/pkgconfig "$pkgconfig" --define-variable=libdir="$tmp/archives" \
+      --static --cflags --libs marie-client) -lm
+if readelf -d "$tmp/traj_module" | grep -q 'NEEDED.*libmarie_'; then
+    fail "the static module needs a shared libmarie"
+fi
+
 M=$tmp/moved
 step "relocated to $M, run from $tmp/elsewhere, MARIE_PATH unset"
 mv "$P" "$M"
@@ -167,6 +189,21 @@ if "$M/bin/marie" run plugin.yaml --out "$tmp/plugin-no" --no-plugins >"$tmp/no.
     fail "marie run --no-plugins ran a plugin"
 fi
 expect "$tmp/no.out" "plugin.yaml:6:9: plugin ./hold.so refused (--no-plugins)"
+
+# The module, started by the moved marie: cart1 of the hall (at -10, -2)
+# drives to its goal 1.5 m ahead.
+cp "$tmp/traj_module" "$tmp/elsewhere/traj_module"
+cat >"$tmp/elsewhere/module.yaml" <<YAML
+world: $M/share/marie/worlds/hall.yaml
+duration: 8
+sensors: {log: false}
+modules:
+  - {name: traj, command: [./traj_module, "-8.5,-2"], robot: cart1, rate: 20}
+YAML
+logged "$tmp/module-check.out" "$M/bin/marie" check module.yaml
+expect "$tmp/module-check.out" "traj: robot cart1, rate 20 Hz"
+logged "$tmp/module-run.log" "$M/bin/marie" run module.yaml --out "$tmp/module" --quiet
+expect "$tmp/module/events.csv" "module 'traj': route done at x -8.49"
 
 # A world of its own naming the type marie: found in the data folder...
 cat >"$tmp/elsewhere/mine.yaml" <<'YAML'
