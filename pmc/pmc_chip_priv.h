@@ -86,7 +86,7 @@ typedef struct pmc_axis {
 struct pmc_board {
     pmc_sim_def def;
     pmc_sim_io io;
-    double period;            /* s, 2048 / clock_hz */
+    double period;            /* s, 2048 / the nominal clock: what the driver reckons with */
     double velocity_scale;    /* velocity register LSB per tick/s: 2^16 T */
     double acceleration_scale;/* acceleration register LSB per tick/s^2: 2^16 T^2 */
     uint64_t samples;         /* servo samples since reset */

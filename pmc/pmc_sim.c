@@ -21,7 +21,18 @@ pmc_sim_def pmc_sim_default_def(void)
 int pmc_sim_check_def(const pmc_sim_def *def, char *err, size_t errlen)
 {
     assert(def);
-    if (!isfinite(def->clock_hz) || def->clock_hz < 1e6 || def->clock_hz > 8e6) {
+    double nominal = def->nominal_clock_hz;
+    if (nominal != 0 && (!isfinite(nominal) || nominal < 1e6 || nominal > 8e6)) {
+        snprintf(err, errlen, "PMC nominal clock %g Hz: the LM628 runs from 1e6 to 8e6 Hz",
+                 nominal);
+        return -1;
+    }
+    if (nominal != 0 && !(def->clock_hz >= 0.9 * nominal && def->clock_hz <= 1.1 * nominal)) {
+        snprintf(err, errlen, "PMC clock %g Hz: a crystal within 10 %% of its nominal %g Hz",
+                 def->clock_hz, nominal);
+        return -1;
+    }
+    if (nominal == 0 && (!isfinite(def->clock_hz) || def->clock_hz < 1e6 || def->clock_hz > 8e6)) {
         snprintf(err, errlen, "PMC clock %g Hz: the LM628 runs from 1e6 to 8e6 Hz",
                  def->clock_hz);
         return -1;
@@ -80,11 +91,18 @@ pmc_board *pmc_sim_create(const pmc_sim_def *def, const pmc_sim_io *io)
     b->def = *def;
     if (io)
         b->io = *io;
-    b->period = PMC_SIM_CLOCK_DIVIDER / def->clock_hz;
+    /* The driver's conversions use the clock it believes; the chip counts samples. */
+    b->period = PMC_SIM_CLOCK_DIVIDER /
+                (def->nominal_clock_hz > 0 ? def->nominal_clock_hz : def->clock_hz);
     b->velocity_scale = 65536.0 * b->period;
     b->acceleration_scale = 65536.0 * b->period * b->period;
     pmc_sim_reset(b);
     return b;
+}
+
+double pmc_sim_sample_period(const pmc_board *b)
+{
+    return PMC_SIM_CLOCK_DIVIDER / b->def.clock_hz;
 }
 
 void pmc_sim_destroy(pmc_board *b)

@@ -27,6 +27,11 @@ typedef struct pmc_sim_io {
 /* What a simulated board is. */
 typedef struct pmc_sim_def {
     double clock_hz; /* LM628 clock, Hz (default 8e6: 256 us sample period) */
+    /* The clock the driver believes (its unit conversions and
+       pmc_sample_period()), Hz: a crystal off its nominal frequency has the
+       chip sample at clock_hz while the software reckons with this one.
+       0 (default): clock_hz. */
+    double nominal_clock_hz;
     int dac_bits;    /* 8 or 12 (default 12) */
     int axes;        /* axes in use, 1..PMC_AXES (default 3) */
     /* Encoder counts from one index pulse to the next on each axis (one
@@ -45,6 +50,10 @@ pmc_sim_def pmc_sim_default_def(void);
  * axes 1..PMC_AXES.
  */
 int pmc_sim_check_def(const pmc_sim_def *def, char *err, size_t errlen);
+
+/* The chip's true servo sample period, s: PMC_SIM_CLOCK_DIVIDER / clock_hz
+   (pmc_sample_period() is the nominal one the driver believes). */
+double pmc_sim_sample_period(const pmc_board *b);
 
 /* Creates a simulated board at power-on. NULL if def is out of range.
    io may be NULL (encoders read 0, outputs go nowhere); it is copied. */

@@ -31,7 +31,8 @@ pmc_sim_snapshot *pmc_sim_save(const pmc_board *b)
 
 static bool same_def(const pmc_sim_def *a, const pmc_sim_def *b)
 {
-    if (a->clock_hz != b->clock_hz || a->dac_bits != b->dac_bits || a->axes != b->axes)
+    if (a->clock_hz != b->clock_hz || a->nominal_clock_hz != b->nominal_clock_hz ||
+        a->dac_bits != b->dac_bits || a->axes != b->axes)
         return false;
     for (int i = 0; i < PMC_AXES; i++)
         if (a->index_period[i] != b->index_period[i])

@@ -65,12 +65,20 @@ static const override_field override_fields[] = {
 };
 #define NOVERRIDES (sizeof override_fields / sizeof override_fields[0])
 
-static int parse_plant(yaml_doc *c, yaml_node *m, plant_override *ov)
+static int parse_plant(yaml_doc *c, yaml_node *m, sim_robot_script *r)
 {
+    plant_override *ov = &r->plant;
     if (yaml_expect_map(c, m, "plant"))
         return -1;
     for (int k = 0; k < m->n; k++) {
         const char *key = m->key[k]->text;
+        /* The board's clock is no plant parameter, but a discrepancy of the
+           same hardware. */
+        if (key && !strcmp(key, "pmc_clock_scale")) {
+            if (number_in(c, m->item[k], "pmc_clock_scale", 0.9, 1.1, &r->pmc_clock_scale))
+                return -1;
+            continue;
+        }
         const override_field *f = NULL;
         for (size_t i = 0; key && i < NOVERRIDES; i++)
             if (!strcmp(key, override_fields[i].key))
@@ -81,7 +89,8 @@ static int parse_plant(yaml_doc *c, yaml_node *m, plant_override *ov)
             for (size_t i = 0; i < NOVERRIDES; i++)
                 used += (size_t)snprintf(list + used, sizeof list - used, "%s%s",
                                          i ? ", " : "", override_fields[i].key);
-            return yaml_error(c, m->key[k], "unknown plant parameter '%s' (expected one of: %s)",
+            return yaml_error(c, m->key[k],
+                              "unknown plant parameter '%s' (expected one of: %s, pmc_clock_scale)",
                               key ? key : "?", list);
         }
         double v = 0;
@@ -441,10 +450,11 @@ static int parse_robot(yaml_doc *c, const char *scenario, yaml_node *key, yaml_n
     r->col = key->col;
     r->robot = -1;
     r->plant = plant_override_none();
+    r->pmc_clock_scale = NAN;
     if (yaml_expect_map(c, m, r->name) || yaml_check_keys(c, m, "a robot's scenario", keys))
         return -1;
     yaml_node *n;
-    if ((n = yaml_get(m, "plant")) && parse_plant(c, n, &r->plant))
+    if ((n = yaml_get(m, "plant")) && parse_plant(c, n, r))
         return -1;
     if (n) {
         r->plant_at[0] = n->line;

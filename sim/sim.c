@@ -159,6 +159,13 @@ static int create_robot(sim_instance *s, int i, char *err, size_t errlen)
             r->script = &s->sc->robots[k];
 
     pmc_sim_def pd = sim_pmc_def_from_type(t);
+    /* A crystal off its nominal frequency: the chip samples at the scenario's
+       clock, the driver reckons with the type's. */
+    for (int k = 0; s->sc && k < s->sc->nrobots; k++)
+        if (s->sc->robots[k].robot == i && s->sc->robots[k].pmc_clock_scale > 0) {
+            pd.nominal_clock_hz = pd.clock_hz;
+            pd.clock_hz *= s->sc->robots[k].pmc_clock_scale;
+        }
     r->link = (sim_pmc_link){.plant = s->plant, .robot = i};
     pmc_sim_io io = sim_faults_wire(s, i, sim_pmc_plant_io(&r->link));
     if (pmc_sim_check_def(&pd, err, errlen))
@@ -172,7 +179,7 @@ static int create_robot(sim_instance *s, int i, char *err, size_t errlen)
     if (!(r->vc = vcart_create(&vd, r->pmc, err, errlen)))
         return -1;
     vcart_set_pose(r->vc, rb->x, rb->y, rb->yaw);
-    r->pmc_period = sim_ns(pmc_sample_period(r->pmc));
+    r->pmc_period = sim_ns(pmc_sim_sample_period(r->pmc));
     r->vc_period = sim_ns(vcart_period(r->vc));
     r->next_pmc = 0;
     r->next_vc = 0;

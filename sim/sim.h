@@ -178,6 +178,9 @@ typedef struct sim_robot_script {
     int robot;                  /* index in the world */
     int line, col;              /* of its name in the scenario file */
     plant_override plant;   /* the plant's deliberate discrepancies */
+    double pmc_clock_scale;     /* `plant: {pmc_clock_scale}`: the board's crystal runs at
+                                   this times the type's clock, which the software
+                                   believes, 0.9..1.1 (0 or NAN: 1) */
     int plant_at[2];            /* line and column of `plant:`, 0 0 if absent */
     int ncommands;
     sim_command *commands;      /* `script:`, in the file's order */

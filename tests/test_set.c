@@ -248,6 +248,46 @@ static void steering_offset_of_the_plant(void **state)
                         "'steer_offset' is 20, outside -10..10");
 }
 
+/*
+ * The board's crystal 1 % fast (`pmc_clock_scale`): the chip samples every
+ * 2048 / 8.08 MHz, so 1 s of simulated time holds 3945 of its samples
+ * against 3906 at the type's 8 MHz, while the driver still reckons with the
+ * type's 256 us (pmc_sample_period()).
+ */
+static void board_clock_of_the_plant(void **state)
+{
+    (void)state;
+    const char *sets[2] = {NULL, "robots.cart1.plant.pmc_clock_scale=1.01"};
+    const double clock[2] = {8e6, 8.08e6};
+    for (int k = 0; k < 2; k++) {
+        const char *p = scenario("d.yaml", false);
+        sim_scenario sc;
+        world_db w = {0};
+        char err[2048] = "";
+        assert_int_equal(load(p, sets + k, k, &sc, NULL, err, sizeof err), 0);
+        assert_int_equal(sim_scenario_load_world(&sc, &w, err, sizeof err), 0);
+        assert_int_equal(sim_scenario_bind(&sc, &w, err, sizeof err), 0);
+        sim_def def = sim_default_def();
+        sim_instance *s = NULL;
+        assert_int_equal(sim_create(&w, &sc, &def, &s, err, sizeof err), SIM_OK);
+        int r = sim_robot_find(s, "cart1");
+        assert_int_equal(sim_advance_to(s, 1.0), SIM_OK);
+        pmc_board *b = sim_robot_pmc(s, r);
+        pmc_sim_registers regs;
+        assert_int_equal(pmc_sim_read_registers(b, WORLD_AXIS_LEFT, &regs), PMC_OK);
+        double want = 1.0 * clock[k] / 2048;
+        assert_true(fabs((double)regs.samples - want) <= 2.0);
+        assert_true(fabs(pmc_sample_period(b) - 2048 / 8e6) < 1e-15);
+        assert_true(fabs(pmc_sim_sample_period(b) - 2048 / clock[k]) < 1e-15);
+        sim_destroy(s);
+        world_free(&w);
+        sim_scenario_free(&sc);
+    }
+    assert_string_equal(
+        refusal(scenario("e.yaml", false), "robots.cart1.plant.pmc_clock_scale=1.2"),
+        "--set robots.cart1.plant.pmc_clock_scale=1.2: 'pmc_clock_scale' is 1.2, outside 0.9..1.1");
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -274,6 +314,7 @@ int main(void)
         cmocka_unit_test(refuses_with_the_override_as_place),
         cmocka_unit_test(encoder_resolution_of_the_plant),
         cmocka_unit_test(steering_offset_of_the_plant),
+        cmocka_unit_test(board_clock_of_the_plant),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
