@@ -95,7 +95,8 @@ set_tests_properties(test_install PROPERTIES TIMEOUT 300
 # The CI recipe of docs/ci.md, run as written there (tests/ci/run.sh).
 add_test(NAME ci_recipe COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/ci/run.sh ${PROJECT_SOURCE_DIR}
          $<TARGET_FILE:marie>)
-set_tests_properties(ci_recipe PROPERTIES TIMEOUT 300)
+set_tests_properties(ci_recipe PROPERTIES TIMEOUT 300 ENVIRONMENT
+  "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
 
 # The example controllers (examples/, tests/examples/run.sh): the build
 # installed into a temporary prefix, examples/ built against it with
