@@ -1,6 +1,8 @@
 # Headless frames (OSMesa or EGL) as PNG, and image diff.
 # Frames are compressed by libdeflate; zlib directly too, for the strategies
-# of the libpng encoder.
+# of the libpng encoder. OSMesa is opened at run time (gl_osmesa.c): its
+# header is used, its library not linked (it brings libLLVM, whose
+# relocations cost every marie process tens of milliseconds at start).
 find_package(ZLIB REQUIRED)
 pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 marie_add_library(render
@@ -8,5 +10,5 @@ marie_add_library(render
           gl_osmesa.c overlay.c panels.c png.c render.c scene.c sequence.c sheet.c
   HEADERS render.h
   PUBLIC_LAYERS world sensors
-  PRIVATE PkgConfig::OSMESA PkgConfig::EGL PkgConfig::GL PkgConfig::GLU PkgConfig::PNG
+  PRIVATE PkgConfig::EGL PkgConfig::GL PkgConfig::GLU PkgConfig::PNG
           PkgConfig::CAIRO ZLIB::ZLIB PkgConfig::DEFLATE Threads::Threads ${MATH_LIBRARY})

@@ -66,7 +66,7 @@ endforeach()
 # What the archives need besides: the modules of the pkg_check_modules()
 # calls (top level), zlib and libdeflate (render/), then Embree 3 (no .pc of its own),
 # threads, dl and libm.
-set(pc_requires_private "ode libfyaml glu osmesa egl gl libpng cairo cairo-ft jansson nettle zlib libdeflate")
+set(pc_requires_private "ode libfyaml glu egl gl libpng cairo cairo-ft jansson nettle zlib libdeflate")
 # libzmq by name: the static dependencies Debian's libzmq.pc lists cannot be
 # linked (norm.pc names a file), so a static consumer takes the shared libzmq.
 set(pc_libs_private "-lembree3 -lzmq -pthread")
