@@ -342,6 +342,27 @@ static void test_endpoint_file(void **state)
     free(kept);
 }
 
+/*
+ * Nothing listens beyond loopback unless asked: marie serve refuses a
+ * tcp:// host that is no loopback address before it binds anything.
+ */
+static void test_loopback_only(void **state)
+{
+    (void)state;
+    static const char *const refused[] = {"0.0.0.0", "10.1.2.3", "example.com", "[::]", "*"};
+    scenario("any", 1, "  - {name: drive}\n");
+    for (size_t i = 0; i < sizeof refused / sizeof *refused; i++) {
+        char more[128], want[128];
+        snprintf(more, sizeof more, "--endpoint 'tcp://%s:5555'", refused[i]);
+        assert_int_equal(marie("serve", "any", more), 2);
+        char *msg = slurp("any.err");
+        snprintf(want, sizeof want, "%s is not a loopback address", refused[i]);
+        if (!strstr(msg, want))
+            fail_msg("%s: %s", more, msg);
+        free(msg);
+    }
+}
+
 /* A module that is no program is refused before anything runs. */
 static void test_no_program(void **state)
 {
@@ -458,6 +479,7 @@ int main(void)
         cmocka_unit_test(test_refused),        cmocka_unit_test(test_by_hand),
         cmocka_unit_test(test_silent_and_bye), cmocka_unit_test(test_no_program),
         cmocka_unit_test(test_pmc_inputs),     cmocka_unit_test(test_endpoint_file),
+        cmocka_unit_test(test_loopback_only),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
