@@ -7,24 +7,6 @@
 
 #include "pmc_chip_priv.h"
 
-const char *pmc_strerror(int code)
-{
-    switch (code) {
-    case PMC_OK:
-        return "no error";
-    case PMC_E_AXIS:
-        return "no such axis on the PMC board";
-    case PMC_E_RANGE:
-        return "value outside what the LM628's registers hold";
-    case PMC_E_NAN:
-        return "value is NaN or infinite";
-    case PMC_E_STATE:
-        return "command not allowed in the axis's present mode";
-    default:
-        return "unknown PMC error";
-    }
-}
-
 /* Rounds x to a register, refusing NaN and what 0x3FFFFFFF cannot hold. */
 static int to_register(double x, int32_t *reg)
 {

@@ -5,7 +5,8 @@
 # driver, whose symbols it defines, so it links neither (nor is it in
 # marie.pc or marie::marie, which link them); it includes their headers for
 # their types only. pkg-config `marie-client`, CMake marie::client.
-set(client_sources marie_client.c client_vcart.c client_pmc.c)
+# pmc_error.c (the driver's messages) is the board's own file, compiled here too.
+set(client_sources marie_client.c client_vcart.c client_pmc.c ${PROJECT_SOURCE_DIR}/pmc/pmc_error.c)
 add_library(marie_client_objects OBJECT ${client_sources})
 set_target_properties(marie_client_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(marie_client_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
