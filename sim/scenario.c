@@ -29,9 +29,8 @@ static int resolve_path(const char *base, const char *rel, char *out, size_t len
     return snprintf(out, len, "%s/%s", dir, rel) >= (int)len ? -1 : 0;
 }
 
-/* A finite number within [lo, hi]. */
-static int number_in(yaml_doc *c, const yaml_node *n, const char *field, double lo, double hi,
-                     double *out)
+int sim_number_in(yaml_doc *c, const yaml_node *n, const char *field, double lo, double hi,
+                  double *out)
 {
     double v;
     if (yaml_number(c, n, field, &v))
@@ -75,7 +74,7 @@ static int parse_plant(yaml_doc *c, yaml_node *m, sim_robot_script *r)
         /* The board's clock is no plant parameter, but a discrepancy of the
            same hardware. */
         if (key && !strcmp(key, "pmc_clock_scale")) {
-            if (number_in(c, m->item[k], "pmc_clock_scale", 0.9, 1.1, &r->pmc_clock_scale))
+            if (sim_number_in(c, m->item[k], "pmc_clock_scale", 0.9, 1.1, &r->pmc_clock_scale))
                 return -1;
             continue;
         }
@@ -94,7 +93,7 @@ static int parse_plant(yaml_doc *c, yaml_node *m, sim_robot_script *r)
                               key ? key : "?", list);
         }
         double v = 0;
-        if (number_in(c, m->item[k], f->key, f->lo, f->hi, &v))
+        if (sim_number_in(c, m->item[k], f->key, f->lo, f->hi, &v))
             return -1;
         *(double *)((char *)ov + f->offset) = v * f->scale;
     }
@@ -177,7 +176,7 @@ static int parse_condition(yaml_doc *c, yaml_node *m, sim_command *cmd)
                           "(m)");
     cmd->above = above != NULL;
     cmd->on = SIM_ON_SENSOR;
-    return number_in(c, above ? above : below, above ? "above" : "below", 0, 1e6,
+    return sim_number_in(c, above ? above : below, above ? "above" : "below", 0, 1e6,
                      &cmd->threshold);
 }
 
@@ -197,7 +196,7 @@ static int parse_command(yaml_doc *c, yaml_node *m, sim_command *cmd, int index)
         return yaml_error(c, m, "a script step needs exactly one of 'at' (s), 'on' (an event "
                           "or a sensor condition) or 'after: previous'");
     if (at) {
-        if (number_in(c, at, "at", 0, 1e9, &cmd->at))
+        if (sim_number_in(c, at, "at", 0, 1e9, &cmd->at))
             return -1;
         cmd->on = SIM_ON_TIME;
     } else if (after) {
@@ -417,7 +416,7 @@ static int parse_controller(yaml_doc *c, const char *scenario, yaml_node *m,
         r += 2; /* "./x.so" is x.so beside the scenario: no "././x.so" in messages */
     if (resolve_path(scenario, r, e->path, sizeof e->path))
         return yaml_error(c, n, "'plugin' path is too long");
-    if ((n = yaml_get(m, "rate")) && number_in(c, n, "rate", 1e-3, 1e5, &e->rate))
+    if ((n = yaml_get(m, "rate")) && sim_number_in(c, n, "rate", 1e-3, 1e5, &e->rate))
         return -1;
     if ((n = yaml_get(m, "latency"))) {
         if (yaml_number(c, n, "latency", &e->latency))
@@ -426,7 +425,7 @@ static int parse_controller(yaml_doc *c, const char *scenario, yaml_node *m,
             return yaml_error(c, n, "'latency' is %g s, outside 0..10 s (10 excluded)",
                               e->latency);
     }
-    if ((n = yaml_get(m, "phase")) && number_in(c, n, "phase", 0, 1e7, &e->phase))
+    if ((n = yaml_get(m, "phase")) && sim_number_in(c, n, "phase", 0, 1e7, &e->phase))
         return -1;
     if ((n = yaml_get(m, "truth")) && yaml_bool(c, n, "truth", &e->truth))
         return -1;
@@ -546,7 +545,7 @@ static int parse_frames(yaml_doc *c, yaml_node *m, sim_scenario *sc)
     sc->frames.enabled = true;
     if ((n = yaml_get(m, "enabled")) && yaml_bool(c, n, "enabled", &sc->frames.enabled))
         return -1;
-    if ((n = yaml_get(m, "rate")) && number_in(c, n, "rate", 1e-3, 1000, &sc->frames.rate))
+    if ((n = yaml_get(m, "rate")) && sim_number_in(c, n, "rate", 1e-3, 1000, &sc->frames.rate))
         return -1;
     if ((n = yaml_get(m, "size"))) {
         double wh[2];
@@ -632,7 +631,7 @@ static int parse_rate(yaml_doc *c, yaml_node *m, const char *what, double *rate)
     if (yaml_expect_map(c, m, what) || yaml_check_keys(c, m, what, keys))
         return -1;
     yaml_node *n = yaml_get(m, "rate");
-    return n ? number_in(c, n, "rate", 1e-3, 1e5, rate) : 0;
+    return n ? sim_number_in(c, n, "rate", 1e-3, 1e5, rate) : 0;
 }
 
 static int parse_root(yaml_doc *c, yaml_node *root, sim_scenario *sc)
@@ -653,7 +652,7 @@ static int parse_root(yaml_doc *c, yaml_node *root, sim_scenario *sc)
         return yaml_error(c, n, "'world' path is too long");
     if (!(n = yaml_get(root, "duration")))
         return yaml_error(c, root, "missing 'duration' (s)");
-    if (number_in(c, n, "duration", 1e-6, 1e7, &sc->duration))
+    if (sim_number_in(c, n, "duration", 1e-6, 1e7, &sc->duration))
         return -1;
     if ((n = yaml_get(root, "seed"))) {
         long seed;

@@ -10,23 +10,12 @@
 #include <string.h>
 
 #include "modules_priv.h"
+#include "scenario_priv.h"
 
 /* Longest word of a command, bytes. */
 #define MODULE_WORD_MAX 4096
 /* Most words of a command. */
 #define MODULE_WORDS_MAX 256
-
-static int number_in(yaml_doc *c, const yaml_node *n, const char *field, double lo, double hi,
-                     double *out)
-{
-    double v;
-    if (yaml_number(c, n, field, &v))
-        return -1;
-    if (v < lo || v > hi)
-        return yaml_error(c, n, "'%s' is %g, outside %g..%g", field, v, lo, hi);
-    *out = v;
-    return 0;
-}
 
 /* A first word ./x or ../x is x beside the scenario file. */
 static char *command_word(const char *scenario, const char *word, bool first)
@@ -95,7 +84,7 @@ static int parse_entry(yaml_doc *c, const yaml_node *m, const char *scenario, si
         return -1;
     if ((n = yaml_get(m, "robot")) && yaml_string(c, n, "robot", e->robot, sizeof e->robot))
         return -1;
-    if ((n = yaml_get(m, "rate")) && number_in(c, n, "rate", 1e-3, 1e5, &e->rate))
+    if ((n = yaml_get(m, "rate")) && sim_number_in(c, n, "rate", 1e-3, 1e5, &e->rate))
         return -1;
     if ((n = yaml_get(m, "latency"))) {
         if (yaml_number(c, n, "latency", &e->latency))
@@ -103,9 +92,9 @@ static int parse_entry(yaml_doc *c, const yaml_node *m, const char *scenario, si
         if (e->latency < 0 || e->latency >= 10)
             return yaml_error(c, n, "'latency' is %g s, outside 0..10 s (10 excluded)", e->latency);
     }
-    if ((n = yaml_get(m, "phase")) && number_in(c, n, "phase", 0, 1e7, &e->phase))
+    if ((n = yaml_get(m, "phase")) && sim_number_in(c, n, "phase", 0, 1e7, &e->phase))
         return -1;
-    if ((n = yaml_get(m, "timeout")) && number_in(c, n, "timeout", 1e-3, 86400, &e->timeout))
+    if ((n = yaml_get(m, "timeout")) && sim_number_in(c, n, "timeout", 1e-3, 86400, &e->timeout))
         return -1;
     if ((n = yaml_get(m, "on_fault"))) {
         char word[16];
