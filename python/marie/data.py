@@ -509,6 +509,7 @@ class SensorInfo:
 
     name: str
     kind: str
+    mount: Optional[Mount] = None  #: where it sits in the robot frame (m, rad)
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
 
@@ -556,6 +557,11 @@ class Welcome:
     sensors: Tuple[SensorInfo, ...]  #: the robot's sensors, in slot order
     subscribe: Tuple[str, ...]  #: what each tick carries
     truth: bool  #: ground truth granted
+    #: the chassis outline in the robot frame, m
+    outline: Tuple[Tuple[float, float], ...] = ()
+    #: the control model's limits: max_speed (m/s), max_acceleration (m/s^2),
+    #: max_curvature (1/m), max_curvature_rate (1/(m s)), max_steer_rate (rad/s)
+    limits: Mapping[str, float] = field(default_factory=dict)
     raw: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     @classmethod
@@ -565,13 +571,39 @@ class Welcome:
         for i, s in enumerate(_list(d, w, "sensors")):
             if not isinstance(s, dict):
                 raise ProtocolError(f"welcome: sensors[{i}] is not an object")
+            where = f"welcome: sensors[{i}]"
+            mount = None
+            if "x" in s:
+                mount = Mount(
+                    x=_num(s, where, "x", 0.0),
+                    y=_num(s, where, "y", 0.0),
+                    z=_num(s, where, "z", 0.0),
+                    yaw=_num(s, where, "yaw", 0.0),
+                )
             sensors.append(
                 SensorInfo(
-                    name=_str(s, f"welcome: sensors[{i}]", "name"),
-                    kind=_str(s, f"welcome: sensors[{i}]", "kind", ""),
+                    name=_str(s, where, "name"),
+                    kind=_str(s, where, "kind", ""),
+                    mount=mount,
                     raw=s,
                 )
             )
+        outline = []
+        for i, p in enumerate(_list(d, w, "outline")):
+            if not (
+                isinstance(p, list)
+                and len(p) == 2
+                and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                    for v in p
+                )
+            ):
+                raise ProtocolError(f"welcome: outline[{i}] is not [x, y] in m")
+            outline.append((float(p[0]), float(p[1])))
+        lim = d.get("limits") or {}
+        if not isinstance(lim, dict):
+            raise ProtocolError("welcome: limits is not an object")
+        limits = {str(k): _num(lim, "welcome: limits", str(k), 0.0) for k in lim}
         return cls(
             name=_str(d, w, "name"),
             robot=_str(d, w, "robot", ""),
@@ -587,6 +619,8 @@ class Welcome:
             sensors=tuple(sensors),
             subscribe=tuple(str(x) for x in _list(d, w, "subscribe")),
             truth=_bool(d, w, "truth"),
+            outline=tuple(outline),
+            limits=limits,
             raw=d,
         )
 

@@ -251,10 +251,19 @@ class Ticks(unittest.TestCase):
             "v": 1, "type": "welcome", "name": "traj", "robot": "cart1", "robot_index": 0,
             "rate": 10, "latency": 0.1, "phase": 0, "physics_dt": 0.001, "duration": 20,
             "seed": 1, "vcart_period": 0.01, "pmc_sample_period": 0.000256,
-            "sensors": [{"name": "laser", "kind": "laser"}, {"name": "sonar0", "kind": "sonar"}],
+            "sensors": [{"name": "laser", "kind": "laser", "x": 0.75, "y": 0, "z": 0.3, "yaw": 0},
+                        {"name": "sonar0", "kind": "sonar"}],
+            "outline": [[-0.2, -0.3], [0.8, -0.3], [0.8, 0.3], [-0.2, 0.3]],
+            "limits": {"max_speed": 1.5, "max_curvature": 1.0772},
             "subscribe": ["pose", "status", "events"], "truth": False})
         self.assertEqual((w.name, w.robot, w.rate, w.latency, w.vcart_period), ("traj", "cart1", 10.0, 0.1, 0.01))
         self.assertEqual([s.name for s in w.sensors], ["laser", "sonar0"])
+        self.assertEqual((w.sensors[0].mount.x, w.sensors[0].mount.z), (0.75, 0.3))
+        self.assertIsNone(w.sensors[1].mount)
+        self.assertEqual(w.outline[1], (0.8, -0.3))
+        self.assertEqual(w.limits["max_speed"], 1.5)
+        with self.assertRaises(marie.ProtocolError):
+            marie.Welcome.from_json({"name": "x", "outline": [[0, "a"]]})
         self.assertEqual(w.subscribe, ("pose", "status", "events"))
         e = marie.End.from_json({"v": 1, "type": "end", "reason": "fault", "time": 4.5})
         self.assertEqual((e.reason, e.time), ("fault", 4.5))

@@ -36,8 +36,10 @@ def main() -> int:
         say(step="contradicting hello", code=e.code, error=e.error)
     m = marie.connect(subscribe=["pose", "status", "events", "pmc", "truth"])
     w = m.welcome
+    first = w.sensors[0].mount if w.sensors else None
     say(step="welcome", name=w.name, robot=w.robot, rate=w.rate, vcart_period=w.vcart_period,
-        pmc_sample_period=w.pmc_sample_period, sensors=len(w.sensors))
+        pmc_sample_period=w.pmc_sample_period, sensors=len(w.sensors), outline=len(w.outline),
+        max_speed=w.limits.get("max_speed"), first_mount=[first.x, first.y] if first else None)
     last = None
     for tick in m.ticks():
         last = tick

@@ -397,6 +397,9 @@ def probe_checks(result: str) -> None:
     w = said["welcome"]
     check((w["name"], w["robot"], w["rate"], w["vcart_period"]) == ("probe", "cart1", 10, 0.01),
           "welcomed as probe on cart1 at 10 Hz, the cart's cycle 0.01 s")
+    check(w["outline"] >= 3 and (w["max_speed"] or 0) > 0 and w["first_mount"] is not None,
+          f"the welcome has the outline ({w['outline']} points), the limits (max_speed "
+          f"{w['max_speed']} m/s) and the sensors' mounts in the robot frame ({w['first_mount']})")
     r = said["refused"]["refused"]
     check(len(r) == 1 and r[0][:3] == [0, "bicycle", -1],
           f"the segment with acceleration 0 refused as VCART_E_INVALID (-1), the next one not: {r}")
