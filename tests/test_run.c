@@ -1892,12 +1892,99 @@ static void test_frame_switches_and_small_things(void **state)
 }
 #undef AT
 
+/* The text of a file (malloc'ed). */
+static char *file_text(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *t = malloc((size_t)n + 1);
+    assert_non_null(t);
+    assert_int_equal(fread(t, 1, (size_t)n, f), (size_t)n);
+    t[n] = '\0';
+    fclose(f);
+    return t;
+}
+
+/*
+ * No silent model mismatch: a copy of the MARIE type with another
+ * wheelbase gets a control model with that wheelbase (the file's model
+ * gives no geometry), its dead reckoning stays true, and `marie check`
+ * says the model is as the plant; the model's wheelbase given on purpose
+ * is listed as a difference, and so is a scenario's plant override.
+ */
+#define AT(name) (snprintf(path, sizeof path, "%s/%s", dir, name), path)
+static void test_model_follows_plant(void **state)
+{
+    (void)state;
+    char dir[4096], path[4600], text[16384];
+    gate_dir(dir, sizeof dir, "model_plant");
+    char *type = file_text(MARIE_SOURCE_DIR "/worlds/robots/marie.yaml");
+    const char *wb = "  wheelbase: 0.65 ";
+    char *at = strstr(type, wb);
+    assert_non_null(at);
+    memcpy(at + strlen("  wheelbase: "), "0.70", 4);
+    put_text(dir, "robots/long.yaml", type);
+    char *name = strstr(type, "name: marie\n");
+    assert_non_null(name);
+    memcpy(name, "name: long \n", strlen("name: long \n"));
+    put_text(dir, "long_world.yaml",
+             "materials: {c: {color: [0.5, 0.5, 0.5]}}\n"
+             "floor: {extent: [[-20, -20], [20, 20]], material: c}\n"
+             "robots:\n  - {name: cart1, type: long, pose: [0, 0, 0]}\n");
+    assert_int_equal(run_marie_out(text, sizeof text, "check", AT("long_world.yaml"), NULL), 0);
+    assert_non_null(strstr(text, "control model: as the plant"));
+    put_text(dir, "arc.yaml", "world: long_world.yaml\nduration: 8\nsensors: {log: false}\n"
+                              "robots:\n  cart1:\n    script:\n"
+                              "      - {at: 0, bicycle: {length: 3, velocity: 0.5, "
+                              "acceleration: 0.5, curvature: 0.5}}\n");
+    char out[4400], err[4096];
+    snprintf(out, sizeof out, "%s/arc_out", dir);
+    assert_int_equal(run_marie(err, sizeof err, "run", AT("arc.yaml"), "--out", out, NULL), 0);
+    snprintf(path, sizeof path, "%s/summary.json", out);
+    json_error_t je;
+    json_t *sum = json_load_file(path, 0, &je);
+    assert_non_null(sum);
+    double dr = json_real_value(json_object_get(
+        json_object_get(json_array_get(json_object_get(sum, "robots"), 0), "dead_reckoning_error"),
+        "position"));
+    json_decref(sum);
+    /* A 3 m arc: with the model at the old 0.65 m the estimate strays by
+       decimetres; following the plant it stays within a centimetre. */
+    assert_true(dr < 0.01);
+    /* The model's wheelbase given on purpose: listed. */
+    char *model = strstr(type, "model:\n");
+    assert_non_null(model);
+    size_t head = (size_t)(model - type) + strlen("model:\n");
+    char *mis = malloc(strlen(type) + 64);
+    assert_non_null(mis);
+    memcpy(mis, type, head);
+    strcpy(mis + head, "  wheelbase: 0.65\n");
+    strcat(mis, type + head);
+    put_text(dir, "robots/long.yaml", mis);
+    assert_int_equal(run_marie_out(text, sizeof text, "check", AT("long_world.yaml"), NULL), 0);
+    assert_non_null(strstr(text, "control model differs from the plant:\n"
+                                 "      wheelbase: model 0.65 m, plant 0.7 m\n"));
+    put_text(dir, "robots/long.yaml", type);
+    put_text(dir, "over.yaml", "world: long_world.yaml\nduration: 1\nrobots:\n  cart1:\n"
+                               "    plant: {rear_left_wheel_radius: 0.101, steer_offset: 1}\n");
+    assert_int_equal(run_marie_out(text, sizeof text, "check", AT("over.yaml"), NULL), 0);
+    assert_non_null(strstr(text, "wheel_radius (left rear): model 0.1 m, plant 0.101 m"));
+    assert_non_null(strstr(text, "steer_offset: model 0 deg, plant 1 deg"));
+    free(mis);
+    free(type);
+}
+#undef AT
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_format_fixed),
         cmocka_unit_test(test_input_reproducers),
         cmocka_unit_test(test_frame_switches_and_small_things),
+        cmocka_unit_test(test_model_follows_plant),
         cmocka_unit_test(test_limit_reproducers),
         cmocka_unit_test(test_script_limits),
         cmocka_unit_test(test_bad_scenarios),

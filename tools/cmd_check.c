@@ -4,6 +4,7 @@
  * a scenario, told apart by its top-level `world:` key (checked against its
  * world, and every controller plugin it would load listed, none loaded).
  */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -46,6 +47,68 @@ static void print_type(const world_robot_type *t)
     printf("\n");
 }
 
+/*
+ * Where a type's control model (what its virtual cart believes) differs
+ * from its plant: each field on a line of its own, or one line saying they
+ * agree. A deliberate mismatch is a study; one left over from an edited
+ * copy of a type file is a mistake that nothing else would point out.
+ */
+static void print_model_vs_plant(const world_robot_type *t, double steer_offset,
+                                 double clock_scale)
+{
+    const world_control_model_def *c = &t->model;
+    const world_chassis_def *p = &t->chassis;
+    const struct {
+        const char *name, *unit;
+        double model, plant, scale;
+    } f[] = {
+        {"wheelbase", "m", c->wheelbase, p->wheelbase, 1},
+        {"rear_track", "m", c->rear_track, p->rear_track, 1},
+        {"kingpin_track", "m", c->kingpin_track, p->kingpin_track, 1},
+        {"wheel_radius (left rear)", "m", c->wheel_radius, p->rear_left_wheel_radius, 1},
+        {"wheel_radius (right rear)", "m", c->wheel_radius, p->rear_right_wheel_radius, 1},
+        {"steer_arm_length", "m", c->steer_arm_length, p->steer_arm_length, 1},
+        {"steer_arm_angle", "deg", c->steer_arm_angle, p->steer_arm_angle, 1 / WORLD_DEG},
+        {"drive_gear_ratio", "", c->drive_gear_ratio, t->drive_motor.gear_ratio, 1},
+        {"steer_gear_ratio", "", c->steer_gear_ratio, t->steer_motor.gear_ratio, 1},
+        {"drive_encoder_ticks", "counts/turn", c->drive_encoder_ticks,
+         t->drive_motor.encoder_ticks, 1},
+        {"steer_encoder_ticks", "counts/turn", c->steer_encoder_ticks,
+         t->steer_motor.encoder_ticks, 1},
+    };
+    int n = 0;
+    for (size_t i = 0; i < sizeof f / sizeof f[0] + 2; i++) {
+        /* Then what a scenario's plant adds: a steering zeroed off straight,
+           the board's crystal off its clock. */
+        if (i == sizeof f / sizeof f[0]) {
+            if (!(steer_offset != 0 && isfinite(steer_offset)))
+                continue;
+            if (!n++)
+                printf("    control model differs from the plant:\n");
+            printf("      steer_offset: model 0 deg, plant %.6g deg\n", steer_offset / WORLD_DEG);
+            continue;
+        }
+        if (i == sizeof f / sizeof f[0] + 1) {
+            if (!(clock_scale > 0 && clock_scale != 1))
+                continue;
+            if (!n++)
+                printf("    control model differs from the plant:\n");
+            printf("      pmc clock: model %.6g Hz, plant %.6g Hz\n", t->pmc.clock_hz,
+                   t->pmc.clock_hz * clock_scale);
+            continue;
+        }
+        if (f[i].model == f[i].plant)
+            continue;
+        if (!n++)
+            printf("    control model differs from the plant:\n");
+        printf("      %s: model %.6g%s%s, plant %.6g%s%s\n", f[i].name, f[i].model * f[i].scale,
+               f[i].unit[0] ? " " : "", f[i].unit, f[i].plant * f[i].scale,
+               f[i].unit[0] ? " " : "", f[i].unit);
+    }
+    if (!n)
+        printf("    control model: as the plant\n");
+}
+
 static void print_summary(const world_db *w, const world_mesh *m)
 {
     const world_floor *f = &w->floor;
@@ -62,8 +125,10 @@ static void print_summary(const world_db *w, const world_mesh *m)
     printf("triangles: %d\n", m->ntris);
     printf("robot types: %d\n", w->ntypes);
     int nsensors = 0;
-    for (int i = 0; i < w->ntypes; i++)
+    for (int i = 0; i < w->ntypes; i++) {
         print_type(&w->types[i]);
+        print_model_vs_plant(&w->types[i], 0, 1);
+    }
     printf("robots: %d\n", w->nrobots);
     for (int i = 0; i < w->nrobots; i++) {
         const world_robot *r = &w->robots[i];
@@ -99,6 +164,29 @@ static void print_scenario(const sim_scenario *sc, const world_db *w)
                trigger_word(SIM_ON_TIME), count[1], trigger_word(SIM_ON_BUMPER), count[2],
                trigger_word(SIM_ON_AFTER), r->nplugins, r->nplugins == 1 ? "" : "s");
         nplugins += r->nplugins;
+        /* Its type's plant with the scenario's overrides, against the model. */
+        world_robot_type t = w->types[w->robots[r->robot].type];
+        const plant_override *o = &r->plant;
+        const struct {
+            double *field, value;
+        } ov[] = {
+            {&t.chassis.rear_left_wheel_radius, o->rear_left_wheel_radius},
+            {&t.chassis.rear_right_wheel_radius, o->rear_right_wheel_radius},
+            {&t.chassis.front_wheel_radius, o->front_wheel_radius},
+            {&t.chassis.wheelbase, o->wheelbase},
+            {&t.chassis.rear_track, o->rear_track},
+            {&t.chassis.kingpin_track, o->kingpin_track},
+            {&t.chassis.steer_arm_length, o->steer_arm_length},
+            {&t.chassis.steer_arm_angle, o->steer_arm_angle},
+        };
+        for (size_t k = 0; k < sizeof ov / sizeof ov[0]; k++)
+            if (!isnan(ov[k].value))
+                *ov[k].field = ov[k].value;
+        if (!isnan(o->drive_encoder_ticks))
+            t.drive_motor.encoder_ticks = (int)o->drive_encoder_ticks;
+        if (!isnan(o->steer_encoder_ticks))
+            t.steer_motor.encoder_ticks = (int)o->steer_encoder_ticks;
+        print_model_vs_plant(&t, o->steer_offset, r->pmc_clock_scale);
     }
     if (!sc->nfaults)
         printf("faults: none\n");

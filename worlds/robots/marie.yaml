@@ -68,24 +68,17 @@ pmc:
   dac_bits: 12            # 12-bit DAC output (the LM628's 12-bit mode)
   position_error_limit: 2000 # ticks before "excessive position error"
 
-# What the virtual cart believes the cart to be: here the nominal values
-# of the plant above. Change them to study a deliberate mismatch.
+# What the virtual cart believes the cart to be. Its geometry (wheelbase,
+# tracks, wheel radius, steering arms, gear ratios, encoder counts) and its
+# largest curvature (tan(35 deg) / wheelbase, inside what the linkage
+# reaches: 1.18 left, 1.22 right, docs/plant.md) follow the chassis and the
+# motors above, so that a copy of this file with another chassis stays
+# consistent; give one here (wheelbase: 0.65, ...) to study a deliberate
+# mismatch, which `marie check` then lists.
 model:
-  wheelbase: 0.65         # m
-  rear_track: 0.50        # m
-  kingpin_track: 0.44     # m
-  wheel_radius: 0.10      # m
-  steer_arm_length: 0.07  # m
-  steer_arm_angle: 18.698982804181117 # deg
-  drive_gear_ratio: 16
-  steer_gear_ratio: 60
-  drive_encoder_ticks: 2000
-  steer_encoder_ticks: 2000
   control_rate: 100       # Hz, control cycle
   max_speed: 1.5          # m/s
   max_acceleration: 1.0   # m/s^2
-  max_curvature: 1.0772423664764765 # 1/m, tan(35 deg) / 0.65: inside what the
-                                    # linkage reaches (1.18 left, 1.22 right: docs/plant.md)
   max_curvature_rate: 2.0 # 1/(m s)
   max_steer_rate: 57.29577951308232 # deg/s (1 rad/s)
   following_error: 0.10   # m
