@@ -390,6 +390,29 @@ int sim_arg_number(const sim_arg *map, const char *key, double fallback, double 
     return 0;
 }
 
+int sim_arg_check_keys(const sim_arg *map, const char *const *keys, const char *what, char *err,
+                       size_t errlen)
+{
+    for (int i = 0; map && map->kind == SIM_ARG_MAP && i < map->n; i++) {
+        const sim_arg *e = &map->items[i];
+        int k = 0;
+        while (keys[k] && strcmp(keys[k], e->key))
+            k++;
+        if (keys[k])
+            continue;
+        if (err && errlen) {
+            size_t len = (size_t)snprintf(err, errlen,
+                                          "args: unknown key '%s'%s (line %d, column %d); "
+                                          "expected one of:",
+                                          e->key, what ? what : "", e->line, e->col);
+            for (k = 0; keys[k] && len < errlen; k++)
+                len += (size_t)snprintf(err + len, errlen - len, "%s %s", k ? "," : "", keys[k]);
+        }
+        return -1;
+    }
+    return 0;
+}
+
 /* One entry of `controllers:`. */
 static int parse_controller(yaml_doc *c, const char *scenario, yaml_node *m,
                             sim_plugin_entry *e)

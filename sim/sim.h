@@ -161,6 +161,15 @@ const sim_arg *sim_arg_get(const sim_arg *map, const char *key);
 int sim_arg_number(const sim_arg *map, const char *key, double fallback, double lo,
                    double hi, double *out, char *err, size_t errlen);
 
+/*
+ * Every key of map (a map of an `args` tree; anything else has none) must be
+ * one of keys (NULL-terminated): a misspelt argument is an error rather than
+ * a default silently used. 0, or -1 with "args: unknown key 'K'WHAT (line L,
+ * column C); expected one of: ..." in err (what may be NULL or "").
+ */
+int sim_arg_check_keys(const sim_arg *map, const char *const *keys, const char *what, char *err,
+                       size_t errlen);
+
 /* A controller plugin a scenario names for a robot (`controllers:`). */
 typedef struct sim_plugin_entry {
     char path[WORLD_PATH_MAX]; /* the shared object, resolved from the scenario file's folder */

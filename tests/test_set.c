@@ -288,6 +288,31 @@ static void board_clock_of_the_plant(void **state)
         "--set robots.cart1.plant.pmc_clock_scale=1.2: 'pmc_clock_scale' is 1.2, outside 0.9..1.1");
 }
 
+/* A plugin's args with a misspelt key: sim_arg_check_keys() names it and the place of
+   its entry (the value, column 31 of "        args: {gain: 2, gian: 3}"). */
+static void args_keys_checked(void **state)
+{
+    (void)state;
+    char path[4200], err[512];
+    snprintf(path, sizeof path, "%s/a.yaml", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "world: %s/worlds/hall.yaml\nduration: 1\nrobots:\n  cart1:\n"
+               "    controllers:\n      - plugin: ./none.so\n"
+               "        args: {gain: 2, gian: 3}\n", MARIE_SOURCE_DIR);
+    assert_int_equal(fclose(f), 0);
+    sim_scenario sc;
+    assert_int_equal(load(path, NULL, 0, &sc, NULL, err, sizeof err), 0);
+    const sim_arg *args = &sc.robots[0].plugins[0].args;
+    static const char *const both[] = {"gain", "gian", NULL}, *const one[] = {"gain", "rate", NULL};
+    assert_int_equal(sim_arg_check_keys(args, both, "", err, sizeof err), 0);
+    assert_int_equal(sim_arg_check_keys(args, one, " of the controller", err, sizeof err), -1);
+    assert_string_equal(err, "args: unknown key 'gian' of the controller (line 7, column 31); "
+                             "expected one of: gain, rate");
+    assert_int_equal(sim_arg_check_keys(NULL, one, NULL, err, sizeof err), 0);
+    sim_scenario_free(&sc);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -315,6 +340,7 @@ int main(void)
         cmocka_unit_test(encoder_resolution_of_the_plant),
         cmocka_unit_test(steering_offset_of_the_plant),
         cmocka_unit_test(board_clock_of_the_plant),
+        cmocka_unit_test(args_keys_checked),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

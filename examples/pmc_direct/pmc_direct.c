@@ -108,28 +108,6 @@ static void say(sim_instance *s, const direct *d, const char *fmt, ...)
     sim_log_event(s, d->robot, KIND, msg);
 }
 
-/* Every key of map must be one of keys (NULL-terminated): a typo is an error. */
-static int only_keys(const sim_arg *map, const char *const *keys, const char *what, char *err,
-                     size_t errlen)
-{
-    for (int i = 0; map && map->kind == SIM_ARG_MAP && i < map->n; i++) {
-        const sim_arg *e = &map->items[i];
-        int k = 0;
-        while (keys[k] && strcmp(keys[k], e->key))
-            k++;
-        if (!keys[k]) {
-            size_t len = (size_t)snprintf(err, errlen,
-                                          "args: unknown key '%s'%s (line %d, column %d); "
-                                          "expected one of:",
-                                          e->key, what, e->line, e->col);
-            for (k = 0; keys[k] && len < errlen; k++)
-                len += (size_t)snprintf(err + len, errlen - len, "%s %s", k ? "," : "", keys[k]);
-            return -1;
-        }
-    }
-    return 0;
-}
-
 /* A whole number of ticks in the chip's position range. */
 static int ticks_arg(const sim_arg *a, int32_t *out, char *err, size_t errlen)
 {
@@ -194,7 +172,7 @@ static int read_filter(const sim_arg *args, const char *key, const world_pid_def
     char in[64];
     snprintf(in, sizeof in, " in '%s'", key);
     double kp, ki, kd, il, ds;
-    if (only_keys(m, keys, in, err, errlen) ||
+    if (sim_arg_check_keys(m, keys, in, err, errlen) ||
         sim_arg_number(m, "kp", pid->kp, 0, 32767, &kp, err, errlen) ||
         sim_arg_number(m, "ki", pid->ki, 0, 32767, &ki, err, errlen) ||
         sim_arg_number(m, "kd", pid->kd, 0, 32767, &kd, err, errlen) ||
@@ -235,7 +213,7 @@ int marie_controller_init(const sim_plugin_info *info, void **ctx, char *err, si
     static const char *const keys[] = {"moves",        "drive_speed",        "drive_acceleration",
                                        "steer_speed",  "steer_acceleration", "settle",
                                        "drive_filter", "steer_filter",       NULL};
-    if (only_keys(args, keys, "", err, errlen) || read_moves(d, args, err, errlen) ||
+    if (sim_arg_check_keys(args, keys, "", err, errlen) || read_moves(d, args, err, errlen) ||
         sim_arg_number(args, "drive_speed", 20000, 1, 1e7, &d->speed[0], err, errlen) ||
         sim_arg_number(args, "drive_acceleration", 20000, 1, 1e9, &d->acceleration[0], err,
                        errlen) ||

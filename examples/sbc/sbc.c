@@ -167,28 +167,6 @@ static int bad(char *err, size_t errlen, const char *fmt, ...)
     return -1;
 }
 
-/* Every key of map must be one of keys (NULL-terminated): a typo is an error. */
-static int only_keys(const sim_arg *map, const char *const *keys, const char *what, char *err,
-                     size_t errlen)
-{
-    for (int i = 0; map && map->kind == SIM_ARG_MAP && i < map->n; i++) {
-        const sim_arg *e = &map->items[i];
-        int k = 0;
-        while (keys[k] && strcmp(keys[k], e->key))
-            k++;
-        if (!keys[k]) {
-            size_t len = (size_t)snprintf(err, errlen,
-                                          "args: unknown key '%s'%s (line %d, column %d); "
-                                          "expected one of:",
-                                          e->key, what, e->line, e->col);
-            for (k = 0; keys[k] && len < errlen; k++)
-                len += (size_t)snprintf(err + len, errlen - len, "%s %s", k ? "," : "", keys[k]);
-            return -1;
-        }
-    }
-    return 0;
-}
-
 static int read_args(sbc *c, const sim_arg *args, const world_control_model_def *m, char *err,
                      size_t errlen)
 {
@@ -196,7 +174,7 @@ static int read_args(sbc *c, const sim_arg *args, const world_control_model_def 
         "seed",    "avoid",  "speed",  "acceleration",     "clearance",
         "horizon", "memory", "spread", "wander_curvature", NULL};
     double seed;
-    if (only_keys(args, keys, "", err, errlen) ||
+    if (sim_arg_check_keys(args, keys, "", err, errlen) ||
         sim_arg_number(args, "seed", 1, 0, 9007199254740992.0, &seed, err, errlen))
         return -1;
     if (seed != floor(seed))

@@ -79,28 +79,6 @@ static int bad(char *err, size_t errlen, const char *fmt, ...)
     return -1;
 }
 
-/* Every key of map must be one of keys (NULL-terminated): a typo is an error. */
-static int only_keys(const sim_arg *map, const char *const *keys, const char *what, char *err,
-                     size_t errlen)
-{
-    for (int i = 0; map && map->kind == SIM_ARG_MAP && i < map->n; i++) {
-        const sim_arg *e = &map->items[i];
-        int k = 0;
-        while (keys[k] && strcmp(keys[k], e->key))
-            k++;
-        if (!keys[k]) {
-            size_t len = (size_t)snprintf(err, errlen,
-                                          "args: unknown key '%s'%s (line %d, column %d); "
-                                          "expected one of:",
-                                          e->key, what, e->line, e->col);
-            for (k = 0; keys[k] && len < errlen; k++)
-                len += (size_t)snprintf(err + len, errlen - len, "%s %s", k ? "," : "", keys[k]);
-            return -1;
-        }
-    }
-    return 0;
-}
-
 static int read_waypoints(route *r, const sim_arg *args, char *err, size_t errlen)
 {
     const sim_arg *w = sim_arg_get(args, "waypoints");
@@ -142,7 +120,7 @@ int marie_controller_init(const sim_plugin_info *info, void **ctx, char *err, si
     r->max_curvature = m->max_curvature;
     static const char *const keys[] = {"waypoints", "speed", "acceleration", "lookahead", "commit",
                                        "tolerance", NULL};
-    if (only_keys(info->args, keys, "", err, errlen) ||
+    if (sim_arg_check_keys(info->args, keys, "", err, errlen) ||
         read_waypoints(r, info->args, err, errlen) ||
         sim_arg_number(info->args, "speed", 0.5, 0.01, m->max_speed, &r->speed, err, errlen) ||
         sim_arg_number(info->args, "acceleration", 0.5, 0.01, m->max_acceleration, &r->acceleration,
