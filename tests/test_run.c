@@ -1849,14 +1849,20 @@ static bool frames_differ(const char *a, const char *b)
 static void test_frame_switches_and_small_things(void **state)
 {
     (void)state;
-    char dir[4096], path[4300], out[3][4300], text[16384];
+    char dir[4096], path[4300], out[8][4300], text[16384];
     gate_dir(dir, sizeof dir, "frame_switches");
-    static const char *const frames[3] = {
+    static const char *const frames[8] = {
         "{rate: 5, size: [64, 48], view: top}",
         "{rate: 5, size: [64, 48], view: top, sensors: false, overlay: false}",
         "{rate: 5, size: [64, 48], view: top, sensors: [laser, 'sonar*'], overlay: bottom_right}",
+        /* Without the overlay, what the patterns choose, against all and none. */
+        "{rate: 5, size: [320, 240], view: top, overlay: false}",
+        "{rate: 5, size: [320, 240], view: top, overlay: false, sensors: ['*']}",
+        "{rate: 5, size: [320, 240], view: top, overlay: false, sensors: [laser]}",
+        "{rate: 5, size: [320, 240], view: top, overlay: false, sensors: ['sonar*']}",
+        "{rate: 5, size: [320, 240], view: top, overlay: false, sensors: false}",
     };
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < 8; k++) {
         char name[32], scen[1024];
         snprintf(name, sizeof name, "frames_%d.yaml", k);
         snprintf(scen, sizeof scen, "world: %srender_world.yaml\nduration: 0.2\n"
@@ -1869,6 +1875,12 @@ static void test_frame_switches_and_small_things(void **state)
     assert_true(frames_differ(out[0], out[1]));
     assert_true(frames_differ(out[0], out[2]));
     assert_true(frames_differ(out[1], out[2]));
+    /* '*' is every sensor: the default's frame, byte for byte; the laser alone
+       and the sonars alone each draw something, and not the same thing. */
+    assert_false(frames_differ(out[3], out[4]));
+    assert_true(frames_differ(out[5], out[7]) && frames_differ(out[6], out[7]));
+    assert_true(frames_differ(out[5], out[6]));
+    assert_true(frames_differ(out[5], out[3]) && frames_differ(out[6], out[3]));
     put_text(dir, "bad_pattern.yaml", "world: " FIX "render_world.yaml\nduration: 0.2\n"
              "frames: {sensors: [laser, lazer]}\n");
     expect_located("check", AT("bad_pattern.yaml"), NULL, 3, 27, NULL,
