@@ -1203,6 +1203,16 @@ static void test_input_reproducers(void **state)
     PUT("nul_s.yaml", "world: w.yaml\nduration: 1\0\nrobots:\n  cart:\n    script: []\n");
     expect_located("check", AT("nul_s.yaml"), NULL, 2, 12, NULL, "a NUL byte");
     expect_located("run", AT("nul_s.yaml"), "--dry-run", 2, 12, NULL, "a NUL byte");
+    /* libfyaml crashed freeing its parser on a tab before a list item's '-'
+       after an explicit key; quoted, the same bytes are text. */
+    PUT("tab_dash.yaml", "? f:\t-\t\t\t");
+    expect_located("check", AT("tab_dash.yaml"), NULL, 1, 5, NULL, "a tab before a list item's '-'");
+    PUT("tab_quoted.yaml", "materials:\n  c: {color: [1,1,1]}\nfloor: {extent: [[0,0],[9,9]], "
+                           "material: c}\nname: \"a\t- b\"\n");
+    {
+        char e[4096];
+        assert_int_equal(run_marie(e, sizeof e, "check", AT("tab_quoted.yaml"), NULL), 0);
+    }
     /* libfyaml looped for ever at 100 % CPU on '%' and a byte of no UTF-8. */
     PUT("pct.yaml", "%\xff");
     expect_located("check", AT("pct.yaml"), NULL, 1, 2, NULL, "byte 0xff is not valid UTF-8");
