@@ -165,7 +165,9 @@ int yaml_check_text(const char *name, const char *text, size_t len, char *err, s
     size_t i = 0;
     long items = 0; /* ',', '[' and '{' on the line so far */
     int open = 0;   /* '[' and '{' not closed yet */
-    bool quoted = false; /* a quote or a comment on the line so far */
+    bool quoted = false;  /* a quote or a comment on the line so far */
+    bool explicit = false; /* the line's first character is an explicit key's '?' */
+    bool start = true;     /* nothing but blanks on the line so far */
     while (i < len) {
         unsigned c = s[i];
         if (c < 0x80) {
@@ -181,22 +183,36 @@ int yaml_check_text(const char *name, const char *text, size_t len, char *err, s
                 open--;
             if (c == '\n' || c == '\r') {
                 items = 0;
-                quoted = false;
-            } else if (c == '\'' || c == '"' || c == '#')
-                quoted = true;
-            /* A tab before a block sequence's '-' (`? f:<TAB>- x`): YAML takes
-               spaces there, and libfyaml 0.7.12 crashes freeing its parser on
-               it. Inside quotes or a comment a tab is text. */
+                quoted = explicit = false;
+                start = true;
+            } else {
+                if (c == '\'' || c == '"' || c == '#')
+                    quoted = true;
+                if (start && c == '?' && (i + 1 == len || s[i + 1] == ' ' || s[i + 1] == '\t'))
+                    explicit = true;
+                if (c != ' ' && c != '\t')
+                    start = false;
+            }
+            /* Tabs where libfyaml 0.7.12 crashes freeing its parser (`? f:<TAB>-`,
+               `? f:<TAB>? a`): before a block indicator '-' or '?', or anywhere on
+               the line of an explicit key '?'. YAML takes spaces there; inside
+               quotes or a comment a tab is text. */
             if (c == '\t' && !quoted) {
                 size_t j = i;
                 while (j < len && (s[j] == '\t' || s[j] == ' '))
                     j++;
-                if (j < len && s[j] == '-' &&
-                    (j + 1 == len || s[j + 1] == ' ' || s[j + 1] == '\t' || s[j + 1] == '\n' ||
-                     s[j + 1] == '\r'))
+                bool indicator = j < len && (s[j] == '-' || s[j] == '?') &&
+                                 (j + 1 == len || s[j + 1] == ' ' || s[j + 1] == '\t' ||
+                                  s[j + 1] == '\n' || s[j + 1] == '\r');
+                if (indicator)
                     return refuse(name, text, len, i, err, errlen,
-                                  "a tab before a list item's '-': YAML takes spaces there "
-                                  "(and the YAML library fails on this form); use spaces");
+                                  "a tab before a block indicator ('-' or '?'): YAML takes "
+                                  "spaces there (and the YAML library fails on this form); "
+                                  "use spaces");
+                if (explicit)
+                    return refuse(name, text, len, i, err, errlen,
+                                  "a tab on the line of an explicit key ('? '): the YAML "
+                                  "library fails on this form; use spaces");
             }
             else if ((c == ',' || c == '[' || c == '{') && ++items > YAML_MAX_LINE_ITEMS) {
                 snprintf(what, sizeof what, "more than %ld commas and opening brackets on one "
