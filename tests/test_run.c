@@ -1206,10 +1206,14 @@ static void test_input_reproducers(void **state)
     /* libfyaml crashed freeing its parser on a tab before a list item's '-'
        after an explicit key; quoted, the same bytes are text. */
     PUT("tab_dash.yaml", "? f:\t-\t\t\t");
-    expect_located("check", AT("tab_dash.yaml"), NULL, 1, 5, NULL, "a tab before a block indicator");
+    expect_located("check", AT("tab_dash.yaml"), NULL, 1, 5, NULL, "explicit key");
     PUT("tab_q.yaml", "? f:\t? a\n");
-    expect_located("check", AT("tab_q.yaml"), NULL, 1, 5, NULL, "a tab before a block indicator");
+    expect_located("check", AT("tab_q.yaml"), NULL, 1, 5, NULL, "explicit key");
+    PUT("tab_item.yaml", "a:\n\t- b\n");
+    expect_located("check", AT("tab_item.yaml"), NULL, 2, 1, NULL, "a tab before a block indicator");
     PUT("tab_key.yaml", "? f:\tx\n");
+    PUT("tab_hash.yaml", "? fw###ts:\t? a\n");
+    expect_located("check", AT("tab_hash.yaml"), NULL, 1, 11, NULL, "explicit key");
     expect_located("check", AT("tab_key.yaml"), NULL, 1, 5, NULL, "explicit key");
     PUT("tab_quoted.yaml", "materials:\n  c: {color: [1,1,1]}\nfloor: {extent: [[0,0],[9,9]], "
                            "material: c}\nname: \"a\t- b\"\n");

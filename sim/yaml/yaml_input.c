@@ -197,6 +197,12 @@ int yaml_check_text(const char *name, const char *text, size_t len, char *err, s
                `? f:<TAB>? a`): before a block indicator '-' or '?', or anywhere on
                the line of an explicit key '?'. YAML takes spaces there; inside
                quotes or a comment a tab is text. */
+            /* An explicit key's line takes no tab at all: a quote or a '#' inside
+               its plain scalars is no quote or comment to the crash. */
+            if (c == '\t' && explicit)
+                return refuse(name, text, len, i, err, errlen,
+                              "a tab on the line of an explicit key ('? '): the YAML "
+                              "library fails on this form; use spaces");
             if (c == '\t' && !quoted) {
                 size_t j = i;
                 while (j < len && (s[j] == '\t' || s[j] == ' '))
@@ -209,10 +215,6 @@ int yaml_check_text(const char *name, const char *text, size_t len, char *err, s
                                   "a tab before a block indicator ('-' or '?'): YAML takes "
                                   "spaces there (and the YAML library fails on this form); "
                                   "use spaces");
-                if (explicit)
-                    return refuse(name, text, len, i, err, errlen,
-                                  "a tab on the line of an explicit key ('? '): the YAML "
-                                  "library fails on this form; use spaces");
             }
             else if ((c == ',' || c == '[' || c == '{') && ++items > YAML_MAX_LINE_ITEMS) {
                 snprintf(what, sizeof what, "more than %ld commas and opening brackets on one "
